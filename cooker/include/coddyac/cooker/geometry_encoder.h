@@ -1,0 +1,59 @@
+// Geometry encoding (CoDDyAC): PCA of vertex trajectories, coefficients predicted along the
+// Edgebreaker traversal with closed-loop quantization, basis and mean coded predictively in time.
+// coddyac::decode_geometry (runtime) turns the bytes back into a DecodedSegment.
+#pragma once
+
+#include <coddyac/connectivity.h>
+#include <coddyac/result.h>
+#include <coddyac/segment.h>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace coddyac::cooker {
+
+// The frames of one segment: frame_count x vertex_count x 3 floats, vertices in input order
+// (the ids given to the connectivity encoder).
+struct SegmentFrames {
+  uint32_t vertex_count = 0;
+  uint32_t frame_count = 0;
+  std::span<const float> positions;
+};
+
+struct GeometryParams {
+  uint32_t basis_count = 16;        // K (clamped to what the data has)
+  // Quantization steps, relative to the segment's size (the diagonal of its bounding box over
+  // all frames): D for coefficients, Q for the basis and the mean.
+  double coefficient_step = 1.0 / 4096;
+  double basis_step = 1.0 / 4096;
+};
+
+struct GeometryEncodeResult {
+  std::vector<uint8_t> bytes;
+  GeometryParams params;           // as used (after clamping / chosen by rate control)
+  double kg_error_percent = 0.0;   // measured by decoding the bytes
+  double max_error = 0.0;          // largest vertex displacement, in model units
+};
+
+struct GeometryEncodeOptions {
+  uint32_t threads = 1;  // output is byte-identical whatever the thread count
+};
+
+// Explicit rate: encodes with the given parameters and measures the error by decoding.
+Result<GeometryEncodeResult> encode_geometry(const SegmentFrames& frames, const DecodedConnectivity& connectivity,
+                                             const GeometryParams& params, const GeometryEncodeOptions& options = {});
+
+// Target error: picks K and the steps that give the smallest output with a KG error at most
+// `target_kg_error_percent`, measuring the error exactly by decoding.
+Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& frames,
+                                                       const DecodedConnectivity& connectivity,
+                                                       double target_kg_error_percent,
+                                                       const GeometryEncodeOptions& options = {});
+
+// KG error in percent between original and decoded frames (same layout):
+// 100 * |P - P'| / |P - centroid per frame of P|.
+double kg_error_percent(std::span<const float> original, std::span<const float> decoded, uint32_t vertex_count,
+                        uint32_t frame_count);
+
+}  // namespace coddyac::cooker

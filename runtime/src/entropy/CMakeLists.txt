@@ -1,0 +1,1 @@
+coddyac_runtime_library(coddyac_entropy SOURCES range_coder.cpp)

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configures and builds Coddyac into build/ (Release, warnings as errors). Extra arguments go to cmake.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${CODDYAC_BUILD_DIR:-$ROOT/build}"
+cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCODDYAC_WERROR=ON "$@" >/dev/null
+cmake --build "$BUILD_DIR" --parallel "$(nproc)"

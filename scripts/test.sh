@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Sets up, builds and runs every test: the main build's ctest suite, then the codec tests under
+# AddressSanitizer + UndefinedBehaviorSanitizer, the streaming tests under ThreadSanitizer, and
+# each fuzz target for a bounded time. Fails on the first failing stage.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+JOBS="$(nproc)"
+FUZZ_SECONDS="${CODDYAC_FUZZ_SECONDS:-60}"
+
+stage() { echo; echo "=== $* ==="; }
+
+stage "setup"
+bash scripts/setup.sh
+
+# Vulkan tests run on lavapipe (software) with the validation layer; no display needed.
+export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}"
+
+stage "build (Release, -Werror)"
+bash scripts/build.sh
+
+stage "tests"
+ctest --test-dir build --output-on-failure --parallel "$JOBS" --timeout 900
+
+stage "codec tests under ASan + UBSan"
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCODDYAC_WERROR=ON \
+  -DCODDYAC_CODEC_ONLY=ON -DCODDYAC_BUILD_BENCHMARKS=OFF -DCODDYAC_SANITIZE="address;undefined" >/dev/null
+cmake --build build-asan --parallel "$JOBS"
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure --parallel "$JOBS" -L codec --timeout 900
+
+if [[ -f tests/streaming/CMakeLists.txt ]]; then
+  stage "streaming tests under ThreadSanitizer"
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCODDYAC_WERROR=ON \
+    -DCODDYAC_BUILD_VULKAN=OFF -DCODDYAC_BUILD_BENCHMARKS=OFF -DCODDYAC_SANITIZE=thread >/dev/null
+  cmake --build build-tsan --parallel "$JOBS" --target streaming_test
+  TSAN_OPTIONS="halt_on_error=1" ctest --test-dir build-tsan --output-on-failure -L streaming --timeout 900
+fi
+
+if [[ -f tests/fuzz/CMakeLists.txt ]]; then
+  stage "fuzzing (${FUZZ_SECONDS} s per target, ASan + UBSan)"
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCODDYAC_BUILD_FUZZERS=ON -DCODDYAC_BUILD_TESTS=OFF -DCODDYAC_BUILD_BENCHMARKS=OFF \
+    -DCODDYAC_BUILD_SAMPLES=OFF -DCODDYAC_BUILD_VULKAN=OFF >/dev/null
+  cmake --build build-fuzz --parallel "$JOBS"
+  bash tests/fuzz/run_fuzzers.sh build-fuzz "$FUZZ_SECONDS"
+fi
+
+echo
+echo "all test stages passed"

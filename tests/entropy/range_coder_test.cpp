@@ -1,0 +1,101 @@
+#include "entropy/range_coder.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace coddyac::entropy {
+namespace {
+
+TEST(RangeCoder, BitsRoundTripExactlyWithSkewedAndUniformStatistics) {
+  std::mt19937 rng(1234);
+  std::vector<int> bits(200000);
+  for (size_t i = 0; i < bits.size(); ++i) bits[i] = (rng() % 100) < (i < 100000 ? 3 : 50);
+  RangeEncoder encoder;
+  BitModel model;
+  for (int bit : bits) encoder.encode_bit(model, bit);
+  std::vector<uint8_t> bytes = encoder.finish();
+
+  RangeDecoder decoder(bytes);
+  BitModel decode_model;
+  for (size_t i = 0; i < bits.size(); ++i) ASSERT_EQ(decoder.decode_bit(decode_model), bits[i]) << "bit " << i;
+  EXPECT_FALSE(decoder.failed());
+  EXPECT_EQ(decoder.bytes_consumed(), bytes.size());
+}
+
+TEST(RangeCoder, SkewedBitsCompressNearTheirEntropy) {
+  // 3% ones: entropy is 0.194 bits per bit; an adaptive coder should stay within 10% of it.
+  std::mt19937 rng(7);
+  const int count = 100000;
+  RangeEncoder encoder;
+  BitModel model;
+  for (int i = 0; i < count; ++i) encoder.encode_bit(model, (rng() % 100) < 3);
+  double bits_per_symbol = encoder.finish().size() * 8.0 / count;
+  EXPECT_LT(bits_per_symbol, 0.194 * 1.10);
+}
+
+TEST(RangeCoder, MixedModelsDirectBitsAndIntegersRoundTrip) {
+  std::mt19937 rng(99);
+  std::geometric_distribution<int> small(0.3);
+  struct Item { int kind; int64_t value; };
+  std::vector<Item> items;
+  for (int i = 0; i < 50000; ++i) {
+    int kind = int(rng() % 4);
+    int64_t value = 0;
+    if (kind == 0) value = small(rng) * ((rng() & 1) ? -1 : 1);
+    if (kind == 1) value = int64_t(rng() % 32);                   // 5-bit tree symbol
+    if (kind == 2) value = int64_t(rng());                        // 32 direct bits
+    if (kind == 3) value = (rng() & 1) ? int64_t(rng() >> 1) : int64_t(small(rng));  // unsigned
+    items.push_back({kind, value});
+  }
+  items.push_back({0, 2147483647});
+  items.push_back({0, -2147483647});
+  items.push_back({3, 0xFFFFFFFFll});
+
+  RangeEncoder encoder;
+  IntegerModel integers;
+  BitTreeModel<5> tree;
+  UnsignedModel unsigneds;
+  for (const Item& item : items) {
+    switch (item.kind) {
+      case 0: integers.encode(encoder, int32_t(item.value)); break;
+      case 1: tree.encode(encoder, uint32_t(item.value)); break;
+      case 2: encoder.encode_direct_bits(uint32_t(item.value), 32); break;
+      case 3: unsigneds.encode(encoder, uint32_t(item.value)); break;
+    }
+  }
+  std::vector<uint8_t> bytes = encoder.finish();
+
+  RangeDecoder decoder(bytes);
+  IntegerModel d_integers;
+  BitTreeModel<5> d_tree;
+  UnsignedModel d_unsigneds;
+  for (size_t i = 0; i < items.size(); ++i) {
+    int64_t got = 0;
+    switch (items[i].kind) {
+      case 0: got = d_integers.decode(decoder); break;
+      case 1: got = d_tree.decode(decoder); break;
+      case 2: got = decoder.decode_direct_bits(32); break;
+      case 3: got = d_unsigneds.decode(decoder); break;
+    }
+    ASSERT_EQ(got, items[i].value) << "item " << i << " kind " << items[i].kind;
+  }
+  EXPECT_FALSE(decoder.failed());
+}
+
+TEST(RangeCoder, TruncatedStreamIsReportedAsOverrunNeverReadOutOfBounds) {
+  RangeEncoder encoder;
+  IntegerModel model;
+  for (int i = 0; i < 1000; ++i) model.encode(encoder, i * 37 - 5000);
+  std::vector<uint8_t> bytes = encoder.finish();
+  for (size_t cut : {size_t(0), size_t(1), size_t(5), bytes.size() / 2, bytes.size() - 1}) {
+    std::vector<uint8_t> truncated(bytes.begin(), bytes.begin() + cut);  // ASan sees any overread
+    RangeDecoder decoder(truncated);
+    IntegerModel decode_model;
+    for (int i = 0; i < 1000; ++i) (void)decode_model.decode(decoder);
+    EXPECT_TRUE(decoder.failed()) << "cut at " << cut;
+  }
+}
+
+}  // namespace
+}  // namespace coddyac::entropy
