@@ -14,7 +14,7 @@ function(coddyac_cooker_library name)
   coddyac_set_warnings(${name})
 endfunction()
 
-set(_areas src/connectivity src/geometry)
+set(_areas src/connectivity src/geometry src/container)
 if(NOT CODDYAC_CODEC_ONLY)
   list(APPEND _areas src/import/gltf src/cook tools)
 endif()
