@@ -1,0 +1,25 @@
+// Per-frame OBJ sequence import: a directory of .obj files, one per frame, sharing connectivity.
+#pragma once
+
+#include <coddyac/cooker/source_animation.h>
+#include <coddyac/result.h>
+
+#include <functional>
+#include <string>
+
+namespace coddyac::cooker {
+
+struct ObjSequenceOptions {
+  float frames_per_second = 30.0f;
+  std::string clip_name;  // empty: the directory's name
+  // Called after each frame is read (frames_read, frames_total); may be empty.
+  std::function<void(uint32_t, uint32_t)> progress;
+};
+
+// Reads every *.obj in `directory`, in natural numeric order of the file names (2.obj before
+// 10.obj), as the frames of one clip. Faces with more than 3 vertices are fanned into triangles.
+// Every frame must have the same vertex count and faces as the first: otherwise the error names
+// the first frame that differs. Positions must be finite.
+Result<SourceAnimation> import_obj_sequence(const std::string& directory, const ObjSequenceOptions& options = {});
+
+}  // namespace coddyac::cooker
