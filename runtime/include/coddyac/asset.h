@@ -86,7 +86,9 @@ struct ChunkInfo {
   std::string type;  // four characters, e.g. "TOPO"
   uint64_t offset = 0;
   uint64_t size = 0;
-  uint32_t checksum = 0;
+  uint32_t checksum = 0;  // CRC-32C of the chunk's bytes
+  uint32_t index = 0;     // which one, for chunks that occur several times (GEOM: segment, IMAG: image)
+  uint32_t flags = 0;     // bit 0: critical (a reader that does not know the type must refuse the file)
 };
 
 // Limits enforced while opening and decoding (a file that exceeds one is refused, not truncated).
@@ -133,5 +135,14 @@ class Asset {
   explicit Asset(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
   std::shared_ptr<const Impl> impl_;
 };
+
+// CPU reconstruction of one frame of a decoded segment (frame < segment.frame_count), in welded
+// vertex order: `positions` holds 3 * segment.vertex_count floats. Same formula as segment.h.
+Result<void> reconstruct_vertex_positions(const DecodedSegment& segment, uint32_t frame, std::span<float> positions);
+
+// The same frame in source vertex order (the order the tools read and write frames in):
+// `positions` holds 3 * topology.source_vertex_count() floats. `topology` is the segment's asset's.
+Result<void> reconstruct_source_positions(const Topology& topology, const DecodedSegment& segment, uint32_t frame,
+                                          std::span<float> positions);
 
 }  // namespace coddyac

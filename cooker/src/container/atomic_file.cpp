@@ -1,0 +1,54 @@
+// Complete-or-nothing file output: temporary file in the target's directory, fsync, rename.
+#include <coddyac/cooker/container_writer.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <filesystem>
+#include <unistd.h>
+
+namespace coddyac::cooker {
+
+Result<void> write_file_atomically(const std::string& path, std::span<const uint8_t> bytes) {
+  std::filesystem::path target(path);
+  std::filesystem::path directory = target.parent_path();
+  if (directory.empty()) directory = ".";
+  std::string name = ".";
+  name.append(target.filename().string());
+  name.append(".tmp-XXXXXX");
+  std::string temporary = (directory / name).string();
+  int fd = mkstemp(temporary.data());
+  if (fd < 0) return make_error(ErrorCode::io, path + ": cannot create a temporary file: " + std::strerror(errno));
+  auto fail = [&](const char* what) {
+    int error = errno;
+    ::close(fd);
+    ::unlink(temporary.c_str());
+    return make_error(ErrorCode::io, path + ": " + what + ": " + std::strerror(error));
+  };
+  size_t written = 0;
+  while (written < bytes.size()) {
+    ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return fail("write failed");
+    }
+    written += size_t(n);
+  }
+  if (::fchmod(fd, 0644) != 0) return fail("chmod failed");
+  if (::fsync(fd) != 0) return fail("fsync failed");
+  if (::close(fd) != 0) {
+    int error = errno;
+    ::unlink(temporary.c_str());
+    return make_error(ErrorCode::io, path + ": close failed: " + std::strerror(error));
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    int error = errno;
+    ::unlink(temporary.c_str());
+    return make_error(ErrorCode::io, path + ": rename failed: " + std::strerror(error));
+  }
+  return {};
+}
+
+}  // namespace coddyac::cooker
