@@ -5,6 +5,8 @@
 #include <coddyac/result.h>
 #include <coddyac/segment.h>
 
+#include "geometry/vertex_prediction.h"
+
 #include <cstdint>
 #include <span>
 
@@ -21,5 +23,18 @@ struct GeometryLimits {
 // Safe for untrusted input: counts are checked against the bytes and limits before allocating.
 Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const DecodedConnectivity& connectivity,
                                        const GeometryLimits& limits = {});
+
+// The same with the prediction plan built once (geometry::build_vertex_prediction) and reused for
+// every segment of an asset. Thread-safe: the plan is only read.
+Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geometry::VertexPredictionPlan& plan,
+                                       const GeometryLimits& limits = {});
+
+// What a segment's header declares, checked against the limits (not against the payload).
+struct GeometryHeaderInfo {
+  uint32_t vertex_count = 0;
+  uint32_t frame_count = 0;
+  uint32_t basis_count = 0;
+};
+Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, const GeometryLimits& limits = {});
 
 }  // namespace coddyac

@@ -1,0 +1,31 @@
+// Pieces shared by the explicit-rate encoder and the rate control.
+#pragma once
+
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include "geometry/vertex_prediction.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace coddyac::cooker::geometry_detail {
+
+// Checks the frames against the connectivity and the format (counts, sizes, finite values).
+Result<void> validate_frames(const SegmentFrames& frames, const DecodedConnectivity& connectivity);
+
+struct MeasuredError {
+  double squared = 0.0;    // sum over frames and vertices of |p - p'|^2
+  double max_error = 0.0;  // largest vertex displacement
+};
+// Reconstructs every frame of `segment` and compares with the original frames.
+MeasuredError measure_error(const SegmentFrames& frames, const DecodedSegment& segment, unsigned threads);
+
+// Denominator of the KG error: sum over frames of |p_i - centroid of frame f|^2.
+double kg_denominator(const SegmentFrames& frames);
+
+// Decodes `bytes` (as the runtime will) and fills the result's error fields from that.
+Result<GeometryEncodeResult> finish_encoding(const SegmentFrames& frames, const geometry::VertexPredictionPlan& plan,
+                                             std::vector<uint8_t> bytes, const GeometryParams& params,
+                                             unsigned threads);
+
+}  // namespace coddyac::cooker::geometry_detail

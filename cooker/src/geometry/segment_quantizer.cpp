@@ -1,0 +1,206 @@
+#include "geometry/segment_quantizer.h"
+
+#include "entropy/range_coder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+namespace coddyac::cooker::geometry_detail {
+
+namespace {
+
+using geometry::kMaxQuantized;
+using geometry::TemporalPredictor;
+
+// A basis value is O(1) (unit RMS per frame); coarser steps than this only zero it out.
+constexpr double kMaxBasisStep = 0.25;
+
+bool quantize(double value, float step, int32_t& out) {
+  double q = std::nearbyint(value / double(step));
+  if (!(std::fabs(q) <= double(kMaxQuantized))) return false;
+  out = int32_t(q);
+  return true;
+}
+
+Error step_too_small(const char* what) {
+  return make_error(ErrorCode::invalid_argument,
+                    std::string("geometry: ") + what + " step too small for the coder's value range");
+}
+
+bool usable_step(float step) { return std::isfinite(step) && step > 0.0f; }
+
+// Rough cost in bits of coding the residuals with a predictor (log of magnitudes).
+double temporal_cost(const int32_t* values, size_t count, TemporalPredictor predictor) {
+  double bits = 0.0;
+  for (size_t i = 0; i < count; ++i) {
+    double r = std::fabs(double(values[i]) - double(geometry::predict_in_time(values, i, predictor)));
+    bits += std::log2(1.0 + r);
+  }
+  return bits;
+}
+
+TemporalPredictor choose_temporal_predictor(const int32_t* values, size_t count) {
+  return temporal_cost(values, count, TemporalPredictor::linear) <
+                 temporal_cost(values, count, TemporalPredictor::previous)
+             ? TemporalPredictor::linear
+             : TemporalPredictor::previous;
+}
+
+void put_f32(std::vector<uint8_t>& out, size_t at, float value) {
+  uint32_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  geometry::write_u32(&out[at], bits);
+}
+
+double coefficient_scale(const TrajectoryPca& pca) { return 1.0 / std::sqrt(double(pca.frame_count)); }
+
+}  // namespace
+
+Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step) {
+  const size_t values = size_t(pca.frame_count) * 3;
+  const uint32_t K = std::min(basis_count, pca.component_count());
+  QuantizedBasis out;
+  out.basis_count = K;
+  out.mean_step = float(basis_step * pca.diagonal);
+  if (!usable_step(out.mean_step)) return make_error(ErrorCode::invalid_argument, "geometry: basis step not positive");
+  out.mean.assign(values, {});
+  for (size_t j = 0; j < values; ++j)
+    if (!quantize(pca.mean[j], out.mean_step, out.mean[j])) return step_too_small("mean");
+  out.predictors.push_back(choose_temporal_predictor(out.mean.data(), values));
+
+  const double sqrt_frames = std::sqrt(double(pca.frame_count));
+  out.basis_steps.assign(K, {});
+  out.basis.assign(values * K, {});
+  for (uint32_t k = 0; k < K; ++k) {
+    const double rms = std::sqrt(pca.energy[k] / (double(pca.vertex_count) * double(pca.frame_count)));
+    double step = rms > 0.0 ? basis_step * pca.diagonal / rms : kMaxBasisStep;
+    out.basis_steps[k] = float(std::min(step, kMaxBasisStep));
+    if (!usable_step(out.basis_steps[k])) return step_too_small("basis");
+    int32_t* q = &out.basis[size_t(k) * values];
+    for (size_t j = 0; j < values; ++j)
+      if (!quantize(pca.directions(Eigen::Index(j), k) * sqrt_frames, out.basis_steps[k], q[j]))
+        return step_too_small("basis");
+    out.predictors.push_back(choose_temporal_predictor(q, values));
+  }
+  return out;
+}
+
+Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
+                                                    double coefficient_step) {
+  const uint32_t K = std::min(basis_count, pca.component_count());
+  const uint32_t V = pca.vertex_count;
+  QuantizedCoefficients out;
+  out.basis_count = K;
+  out.step = float(coefficient_step * pca.diagonal);
+  if (!usable_step(out.step)) return make_error(ErrorCode::invalid_argument, "geometry: coefficient step not positive");
+  out.values.assign(size_t(V) * K, {});
+  const double scale = coefficient_scale(pca);
+  for (uint32_t k = 0; k < K; ++k)
+    for (uint32_t i = 0; i < V; ++i)
+      if (!quantize(pca.projections(i, k) * scale, out.step, out.values[size_t(i) * K + k]))
+        return step_too_small("coefficient");
+  return out;
+}
+
+std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                   const QuantizedCoefficients& coefficients,
+                                   const geometry::VertexPredictionPlan& plan) {
+  const uint32_t K = basis.basis_count;
+  const size_t values = size_t(pca.frame_count) * 3;
+  entropy::RangeEncoder encoder;
+  entropy::BitModel predictor_model;
+  {
+    entropy::IntegerModel model;
+    geometry::encode_temporal_vector(encoder, predictor_model, model, basis.mean, basis.predictors[0]);
+  }
+  for (uint32_t k = 0; k < K; ++k) {
+    entropy::IntegerModel model;
+    geometry::encode_temporal_vector(encoder, predictor_model, model,
+                                     std::span<const int32_t>(&basis.basis[size_t(k) * values], values),
+                                     basis.predictors[k + 1]);
+  }
+  if (K > 0) {
+    std::vector<entropy::IntegerModel> models(size_t(geometry::kPredictionContexts) * K);
+    const int32_t* q = coefficients.values.data();
+    for (const geometry::VertexPrediction& entry : plan.entries) {
+      entropy::IntegerModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+      const int32_t* row = q + size_t(entry.row) * K;
+      for (uint32_t k = 0; k < K; ++k)
+        context_models[k].encode(encoder, int32_t(int64_t(row[k]) - geometry::predict_value(entry, q + k, K)));
+    }
+  }
+  std::vector<uint8_t> payload = encoder.finish();
+
+  std::vector<uint8_t> out(geometry::kFixedHeaderBytes + 4 * size_t(K));
+  std::memcpy(out.data(), geometry::kMagic, 4);
+  out[4] = geometry::kVersion;
+  geometry::write_u32(&out[8], pca.vertex_count);
+  geometry::write_u32(&out[12], pca.frame_count);
+  geometry::write_u32(&out[16], K);
+  put_f32(out, 20, coefficients.step);
+  put_f32(out, 24, basis.mean_step);
+  for (uint32_t k = 0; k < K; ++k) put_f32(out, geometry::kFixedHeaderBytes + 4 * size_t(k), basis.basis_steps[k]);
+  out.insert(out.end(), payload.begin(), payload.end());
+  return out;
+}
+
+DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                   const QuantizedCoefficients& coefficients) {
+  const uint32_t K = basis.basis_count;
+  const size_t values = size_t(pca.frame_count) * 3;
+  DecodedSegment segment;
+  segment.vertex_count = pca.vertex_count;
+  segment.frame_count = pca.frame_count;
+  segment.basis_count = K;
+  segment.mean.assign(values, {});
+  for (size_t j = 0; j < values; ++j) segment.mean[j] = geometry::dequantize(basis.mean[j], basis.mean_step);
+  segment.basis.assign(values * K, {});
+  for (uint32_t k = 0; k < K; ++k)
+    for (size_t j = 0; j < values; ++j)
+      segment.basis[k * values + j] = geometry::dequantize(basis.basis[k * values + j], basis.basis_steps[k]);
+  segment.coefficients.assign(coefficients.values.size(), {});
+  for (size_t i = 0; i < coefficients.values.size(); ++i)
+    segment.coefficients[i] = geometry::dequantize(coefficients.values[i], coefficients.step);
+  return segment;
+}
+
+ErrorTerms basis_error_terms(const TrajectoryPca& pca, const QuantizedBasis& basis) {
+  const uint32_t K = basis.basis_count;
+  const size_t values = size_t(pca.frame_count) * 3;
+  const double sqrt_frames = std::sqrt(double(pca.frame_count));
+  ErrorTerms terms;
+  for (size_t j = 0; j < values; ++j) {
+    double d = pca.mean[j] - double(geometry::dequantize(basis.mean[j], basis.mean_step));
+    terms.mean += d * d;
+  }
+  terms.mean *= double(pca.vertex_count);
+  terms.basis.assign(K, {});
+  for (uint32_t k = 0; k < K; ++k) {
+    double sum = 0.0;
+    for (size_t j = 0; j < values; ++j) {
+      double d = pca.directions(Eigen::Index(j), k) * sqrt_frames -
+                 double(geometry::dequantize(basis.basis[k * values + j], basis.basis_steps[k]));
+      sum += d * d;
+    }
+    terms.basis[k] = sum * pca.energy[k] / double(pca.frame_count);  // |C_k|^2 = energy / F
+  }
+  return terms;
+}
+
+std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const QuantizedCoefficients& coefficients) {
+  const uint32_t K = coefficients.basis_count;
+  const double scale = coefficient_scale(pca);
+  std::vector<double> terms(K, 0.0);
+  for (uint32_t i = 0; i < pca.vertex_count; ++i)
+    for (uint32_t k = 0; k < K; ++k) {
+      double d = pca.projections(i, k) * scale -
+                 double(geometry::dequantize(coefficients.values[size_t(i) * K + k], coefficients.step));
+      terms[k] += d * d;
+    }
+  for (double& t : terms) t *= double(pca.frame_count);  // |b_k|^2 = F
+  return terms;
+}
+
+}  // namespace coddyac::cooker::geometry_detail

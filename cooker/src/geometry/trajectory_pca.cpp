@@ -1,0 +1,262 @@
+// PCA of the V x 3F trajectory matrix without a full SVD.
+//
+// The small side of the matrix decides: with 3F <= V the 3F x 3F covariance Xc^T Xc is formed
+// (one pass over the data, blocked GEMMs in parallel), otherwise the V x V Gram matrix Xc Xc^T.
+// Its top eigenpairs come from a dense solver while the matrix is small, else from Lanczos with
+// full reorthogonalisation, which needs only ~2K matrix-vector products for K components. Any
+// orthonormal basis of the top subspace is as good for coding (coefficients are projections), so
+// Ritz vectors that are not fully converged cost a little energy, never correctness.
+#include "geometry/trajectory_pca.h"
+
+#include "geometry/parallel_for.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace coddyac::cooker::geometry_detail {
+
+namespace {
+
+constexpr Eigen::Index kBlockRows = 2048;
+constexpr Eigen::Index kDenseEigenLimit = 400;
+constexpr double kRankTolerance = 1e-12;
+
+struct Eigenpairs {
+  Eigen::VectorXd values;   // decreasing
+  Eigen::MatrixXd vectors;  // columns
+};
+
+// Top `count` eigenpairs of a symmetric positive semi-definite matrix, all of them when dense.
+Eigenpairs dense_eigenpairs(const Eigen::MatrixXd& m) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(m);
+  const Eigen::Index n = m.rows();
+  Eigenpairs out;
+  out.values = solver.eigenvalues().reverse();
+  out.vectors = solver.eigenvectors().rowwise().reverse();
+  (void)n;
+  return out;
+}
+
+// Deterministic pseudo-random start vectors (a fixed LCG), so results never vary between runs.
+Eigen::VectorXd start_vector(Eigen::Index n, uint64_t seed) {
+  Eigen::VectorXd v(n);
+  uint64_t state = 0x9E3779B97F4A7C15ull ^ (seed * 0xBF58476D1CE4E5B9ull);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    v[i] = double(state >> 11) / double(1ull << 53) - 0.5;
+  }
+  return v.normalized();
+}
+
+// Lanczos with full reorthogonalisation: top `count` Ritz pairs from a Krylov space of ~2 count.
+Eigenpairs lanczos_eigenpairs(const Eigen::MatrixXd& m, Eigen::Index count) {
+  const Eigen::Index n = m.rows();
+  const Eigen::Index steps = std::min<Eigen::Index>(n, 2 * count + 40);
+  Eigen::MatrixXd q(n, steps);
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(steps), beta = Eigen::VectorXd::Zero(steps);
+  const double scale = std::max(m.diagonal().sum(), std::numeric_limits<double>::min());
+  q.col(0) = start_vector(n, 0);
+  Eigen::Index used = steps;
+  for (Eigen::Index j = 0; j < steps; ++j) {
+    Eigen::VectorXd w = m.selfadjointView<Eigen::Lower>() * q.col(j);
+    alpha[j] = q.col(j).dot(w);
+    for (int pass = 0; pass < 2; ++pass) w -= q.leftCols(j + 1) * (q.leftCols(j + 1).transpose() * w);
+    if (j + 1 == steps) break;
+    double norm = w.norm();
+    if (norm <= 1e-13 * scale) {
+      // Invariant subspace: continue from a fresh direction (repeated eigenvalues need it).
+      w = start_vector(n, uint64_t(j + 1));
+      for (int pass = 0; pass < 2; ++pass) w -= q.leftCols(j + 1) * (q.leftCols(j + 1).transpose() * w);
+      double fresh = w.norm();
+      if (fresh < 1e-8) {
+        used = j + 1;
+        break;
+      }
+      beta[j] = 0.0;
+      q.col(j + 1) = w / fresh;
+    } else {
+      beta[j] = norm;
+      q.col(j + 1) = w / norm;
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> tridiagonal;
+  Eigen::VectorXd sub = beta.head(std::max<Eigen::Index>(used - 1, 0));
+  tridiagonal.computeFromTridiagonal(alpha.head(used), sub, Eigen::ComputeEigenvectors);
+  const Eigen::Index keep = std::min(count, used);
+  Eigenpairs out;
+  out.values = tridiagonal.eigenvalues().tail(keep).reverse();
+  out.vectors = q.leftCols(used) * tridiagonal.eigenvectors().rightCols(keep).rowwise().reverse();
+  return out;
+}
+
+Eigenpairs top_eigenpairs(const Eigen::MatrixXd& m, Eigen::Index count) {
+  if (m.rows() <= kDenseEigenLimit || count * 3 >= m.rows()) return dense_eigenpairs(m);
+  return lanczos_eigenpairs(m, count);
+}
+
+// Sum of block products `Xc_block^T Xc_block` in block order (so the thread count never changes
+// the rounding), accumulated in double.
+Eigen::MatrixXd covariance(const Eigen::MatrixXf& centered, unsigned threads) {
+  const Eigen::Index rows = centered.rows(), n = centered.cols();
+  const Eigen::Index blocks = (rows + kBlockRows - 1) / kBlockRows;
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n);
+  const Eigen::Index wave = std::max<Eigen::Index>(1, threads);
+  std::vector<Eigen::MatrixXf> partial(size_t(std::min(wave, blocks)));
+  for (Eigen::Index first = 0; first < blocks; first += wave) {
+    const Eigen::Index in_wave = std::min(wave, blocks - first);
+    parallel_for(size_t(in_wave), threads, [&](size_t i) {
+      const Eigen::Index begin = (first + Eigen::Index(i)) * kBlockRows;
+      const Eigen::Index size = std::min(kBlockRows, rows - begin);
+      auto block = centered.middleRows(begin, size);
+      partial[i].setZero(n, n);
+      partial[i].selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+    });
+    for (Eigen::Index i = 0; i < in_wave; ++i) sum += partial[size_t(i)].cast<double>();
+  }
+  return sum.selfadjointView<Eigen::Lower>();
+}
+
+// Orthonormalises the columns in place (modified Gram-Schmidt, twice); drops null columns.
+Eigen::MatrixXd orthonormal_columns(Eigen::MatrixXd v) {
+  Eigen::Index kept = 0;
+  for (Eigen::Index j = 0; j < v.cols(); ++j) {
+    Eigen::VectorXd c = v.col(j);
+    double original = c.norm();
+    for (int pass = 0; pass < 2; ++pass)
+      for (Eigen::Index i = 0; i < kept; ++i) c -= v.col(i).dot(c) * v.col(i);
+    double norm = c.norm();
+    if (!(norm > 1e-6 * original) || norm == 0.0) continue;
+    v.col(kept++) = c / norm;
+  }
+  return v.leftCols(kept);
+}
+
+}  // namespace
+
+double TrajectoryPca::tail_energy(uint32_t k) const {
+  double captured = 0.0;
+  for (uint32_t i = 0; i < k && i < energy.size(); ++i) captured += energy[i];
+  return std::max(0.0, centered_energy - captured);
+}
+
+TrajectoryPca compute_trajectory_pca(const SegmentFrames& frames, uint32_t max_components, unsigned threads,
+                                     double tail_energy_goal, double growth) {
+  const uint32_t V = frames.vertex_count, F = frames.frame_count;
+  const Eigen::Index n = Eigen::Index(3) * F;
+  TrajectoryPca pca;
+  pca.vertex_count = V;
+  pca.frame_count = F;
+
+  // Trajectory matrix (V x 3F) and bounding box.
+  Eigen::MatrixXf x(V, n);
+  float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+                 std::numeric_limits<float>::max()};
+  float hi[3] = {-lo[0], -lo[1], -lo[2]};
+  const float* p = frames.positions.data();
+  for (uint32_t f = 0; f < F; ++f)
+    for (uint32_t i = 0; i < V; ++i)
+      for (int a = 0; a < 3; ++a) {
+        float value = p[(size_t(f) * V + i) * 3 + size_t(a)];
+        x(i, 3 * Eigen::Index(f) + a) = value;
+        lo[a] = std::min(lo[a], value);
+        hi[a] = std::max(hi[a], value);
+      }
+  double diagonal = 0.0;
+  for (int a = 0; a < 3; ++a) diagonal += double(hi[a] - lo[a]) * double(hi[a] - lo[a]);
+  diagonal = std::sqrt(diagonal);
+  pca.diagonal = diagonal > 0.0 && std::isfinite(diagonal) ? diagonal : 1.0;
+
+  pca.mean.assign(size_t(n), 0.0);
+  for (Eigen::Index j = 0; j < n; ++j) pca.mean[size_t(j)] = x.col(j).cast<double>().sum() / double(V);
+  for (Eigen::Index j = 0; j < n; ++j) x.col(j).array() -= float(pca.mean[size_t(j)]);
+  pca.centered_energy = x.cast<double>().squaredNorm();
+
+  const Eigen::Index rank_bound = std::min<Eigen::Index>(n, V > 0 ? V - 1 : 0);
+  Eigen::Index wanted = std::min<Eigen::Index>(max_components, rank_bound);
+  if (wanted <= 0 || !(pca.centered_energy > 0.0)) {
+    pca.directions.resize(n, 0);
+    pca.projections.resize(V, 0);
+    return pca;
+  }
+
+  const bool use_covariance = n <= Eigen::Index(V);
+  const Eigen::MatrixXd m = use_covariance ? covariance(x, threads) : (x * x.transpose()).cast<double>().eval();
+
+  // How many components: all requested, or (rate control) enough to reach the tail goal.
+  Eigenpairs pairs;
+  if (tail_energy_goal > 0.0) {
+    const double total = m.diagonal().sum();
+    Eigen::Index trial = std::min<Eigen::Index>(wanted, 48);
+    for (;;) {
+      pairs = top_eigenpairs(m, trial);
+      double captured = 0.0;
+      Eigen::Index needed = -1;
+      for (Eigen::Index k = 0; k < pairs.values.size(); ++k) {
+        if (total - captured <= tail_energy_goal) {
+          needed = k;
+          break;
+        }
+        captured += std::max(0.0, pairs.values[k]);
+      }
+      if (needed < 0 && total - captured <= tail_energy_goal) needed = pairs.values.size();
+      if (needed >= 0) {
+        wanted = std::min<Eigen::Index>(wanted, Eigen::Index(std::ceil(double(needed) * growth)) + 2);
+        break;
+      }
+      if (trial >= wanted || pairs.values.size() >= m.rows()) break;
+      trial = std::min<Eigen::Index>(wanted, trial * 2);
+    }
+    if (pairs.values.size() < wanted) pairs = top_eigenpairs(m, wanted);
+  } else {
+    pairs = top_eigenpairs(m, wanted);
+  }
+
+  Eigen::Index keep = 0;
+  const double largest = pairs.values.size() > 0 ? pairs.values[0] : 0.0;
+  while (keep < std::min<Eigen::Index>(wanted, pairs.values.size()) && pairs.values[keep] > kRankTolerance * largest &&
+         pairs.values[keep] > 0.0)
+    ++keep;
+
+  Eigen::MatrixXd directions;
+  if (use_covariance) {
+    directions = pairs.vectors.leftCols(keep);
+  } else {
+    // Gram eigenvectors w give trajectory directions Xc^T w (normalised below).
+    directions = (x.transpose() * pairs.vectors.leftCols(keep).cast<float>()).cast<double>();
+  }
+  pca.directions = orthonormal_columns(std::move(directions));
+  const Eigen::Index K = pca.directions.cols();
+
+  // Projections, in row blocks (each block's GEMM is the same whatever the thread count).
+  pca.projections.resize(V, K);
+  const Eigen::MatrixXf directions_f = pca.directions.cast<float>();
+  const Eigen::Index blocks = (Eigen::Index(V) + kBlockRows - 1) / kBlockRows;
+  parallel_for(size_t(blocks), threads, [&](size_t b) {
+    const Eigen::Index begin = Eigen::Index(b) * kBlockRows;
+    const Eigen::Index size = std::min(kBlockRows, Eigen::Index(V) - begin);
+    pca.projections.middleRows(begin, size) = (x.middleRows(begin, size) * directions_f).cast<double>();
+  });
+  pca.energy.resize(size_t(K));
+  for (Eigen::Index k = 0; k < K; ++k) pca.energy[size_t(k)] = pca.projections.col(k).squaredNorm();
+  // Keep the components in decreasing order of their measured energy.
+  std::vector<Eigen::Index> order(static_cast<size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) order[size_t(k)] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return pca.energy[size_t(a)] > pca.energy[size_t(b)]; });
+  Eigen::MatrixXd sorted_directions(n, K), sorted_projections(V, K);
+  std::vector<double> sorted_energy(static_cast<size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) {
+    sorted_directions.col(k) = pca.directions.col(order[size_t(k)]);
+    sorted_projections.col(k) = pca.projections.col(order[size_t(k)]);
+    sorted_energy[size_t(k)] = pca.energy[size_t(order[size_t(k)])];
+  }
+  pca.directions = std::move(sorted_directions);
+  pca.projections = std::move(sorted_projections);
+  pca.energy = std::move(sorted_energy);
+  return pca;
+}
+
+}  // namespace coddyac::cooker::geometry_detail

@@ -1,0 +1,37 @@
+// PCA of vertex trajectories: each vertex's positions over the segment form a 3F-vector; the top
+// components of their covariance give the basis. Only the top components are computed, the cheap
+// way for the data's shape (see trajectory_pca.cpp).
+#pragma once
+
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace coddyac::cooker::geometry_detail {
+
+struct TrajectoryPca {
+  uint32_t vertex_count = 0;
+  uint32_t frame_count = 0;
+  double diagonal = 1.0;             // bounding box diagonal over all frames (1 when degenerate)
+  std::vector<double> mean;          // 3F: the mean trajectory (per frame centroid)
+  Eigen::MatrixXd directions;        // 3F x K, orthonormal columns, by decreasing energy
+  Eigen::MatrixXd projections;       // V x K: (x_i - mean) . direction_k
+  std::vector<double> energy;        // K: |projections column k|^2
+  double centered_energy = 0.0;      // sum |x_i - mean|^2 (the KG error's denominator)
+
+  uint32_t component_count() const { return uint32_t(directions.cols()); }
+  // Energy the first k components leave out (never negative).
+  double tail_energy(uint32_t k) const;
+};
+
+// Computes up to `max_components` components (fewer when the data has lower rank). When
+// `tail_energy_goal` > 0, computes instead as many as needed to leave at most that much energy
+// out, times `growth` (bounded by max_components): the rate control's search range.
+// Deterministic: identical results whatever `threads`.
+TrajectoryPca compute_trajectory_pca(const SegmentFrames& frames, uint32_t max_components, unsigned threads,
+                                     double tail_energy_goal = 0.0, double growth = 1.0);
+
+}  // namespace coddyac::cooker::geometry_detail

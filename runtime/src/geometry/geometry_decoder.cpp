@@ -1,0 +1,164 @@
+#include "geometry/geometry_decoder.h"
+
+#include "entropy/range_coder.h"
+#include "geometry/geometry_format.h"
+
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <string>
+#include <vector>
+
+namespace coddyac {
+
+namespace {
+
+using geometry::kFixedHeaderBytes;
+
+float read_f32(const uint8_t* in) {
+  uint32_t bits = geometry::read_u32(in);
+  float value;
+  std::memcpy(&value, &bits, sizeof value);
+  return value;
+}
+
+bool valid_step(float step) { return std::isfinite(step) && step > 0.0f; }
+
+}  // namespace
+
+Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, const GeometryLimits& limits) {
+  if (bytes.size() < kFixedHeaderBytes)
+    return make_error(ErrorCode::truncated, "geometry: " + std::to_string(bytes.size()) + " bytes, header needs " +
+                                                std::to_string(kFixedHeaderBytes));
+  if (std::memcmp(bytes.data(), geometry::kMagic, 4) != 0)
+    return make_error(ErrorCode::corrupt, "geometry: bad magic");
+  if (bytes[4] != geometry::kVersion)
+    return make_error(ErrorCode::unsupported, "geometry: version " + std::to_string(bytes[4]) + " (expected " +
+                                                  std::to_string(geometry::kVersion) + ")");
+  if (bytes[5] != 0 || bytes[6] != 0 || bytes[7] != 0)
+    return make_error(ErrorCode::corrupt, "geometry: reserved header bytes are not zero");
+  GeometryHeaderInfo info;
+  info.vertex_count = geometry::read_u32(&bytes[8]);
+  info.frame_count = geometry::read_u32(&bytes[12]);
+  info.basis_count = geometry::read_u32(&bytes[16]);
+  if (info.frame_count == 0) return make_error(ErrorCode::corrupt, "geometry: zero frames");
+  if (info.frame_count > limits.max_frames)
+    return make_error(ErrorCode::limit_exceeded, "geometry: " + std::to_string(info.frame_count) +
+                                                     " frames, limit " + std::to_string(limits.max_frames));
+  if (info.basis_count > limits.max_bases)
+    return make_error(ErrorCode::limit_exceeded, "geometry: " + std::to_string(info.basis_count) +
+                                                     " bases, limit " + std::to_string(limits.max_bases));
+  const uint64_t values = 3ull * info.frame_count;
+  if (info.basis_count > values || info.basis_count > info.vertex_count)
+    return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(info.basis_count) +
+                                              " bases for " + std::to_string(info.vertex_count) + " vertices and " +
+                                              std::to_string(info.frame_count) + " frames");
+  const uint64_t floats = uint64_t(info.vertex_count) * info.basis_count + (uint64_t(info.basis_count) + 1) * values;
+  if (floats * sizeof(float) > limits.max_decoded_bytes)
+    return make_error(ErrorCode::limit_exceeded, "geometry: decoded segment would take " +
+                                                     std::to_string(floats * sizeof(float)) + " bytes, limit " +
+                                                     std::to_string(limits.max_decoded_bytes));
+  return info;
+}
+
+Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const DecodedConnectivity& connectivity,
+                                       const GeometryLimits& limits) {
+  // Refuse a mismatched or oversized header before building anything from the connectivity.
+  auto info = read_geometry_header(bytes, limits);
+  if (!info) return info.error();
+  if (info->vertex_count != connectivity.input_vertex_count)
+    return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(info->vertex_count) +
+                                              " vertices, the connectivity has " +
+                                              std::to_string(connectivity.input_vertex_count));
+  auto plan = geometry::build_vertex_prediction(connectivity);
+  if (!plan) return plan.error();
+  return decode_geometry(bytes, *plan, limits);
+}
+
+Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geometry::VertexPredictionPlan& plan,
+                                       const GeometryLimits& limits) {
+  auto info = read_geometry_header(bytes, limits);
+  if (!info) return info.error();
+  const uint32_t V = info->vertex_count, F = info->frame_count, K = info->basis_count;
+  if (V != plan.row_count || plan.entries.size() != plan.row_count)
+    return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(V) + " vertices, the connectivity has " +
+                                              std::to_string(plan.row_count));
+  const size_t header_bytes = kFixedHeaderBytes + 4ull * K;
+  if (bytes.size() < header_bytes)
+    return make_error(ErrorCode::truncated, "geometry: " + std::to_string(bytes.size()) + " bytes, the header of " +
+                                                std::to_string(K) + " bases needs " + std::to_string(header_bytes));
+  const float coefficient_step = read_f32(&bytes[20]);
+  const float mean_step = read_f32(&bytes[24]);
+  if (!valid_step(coefficient_step) || !valid_step(mean_step))
+    return make_error(ErrorCode::corrupt, "geometry: quantization step not a positive finite number");
+  for (uint32_t k = 0; k < K; ++k)
+    if (!valid_step(read_f32(&bytes[kFixedHeaderBytes + 4 * k])))
+      return make_error(ErrorCode::corrupt, "geometry: basis " + std::to_string(k) + " step not a positive finite number");
+
+  const std::span<const uint8_t> payload = bytes.subspan(header_bytes);
+  const size_t values = 3ull * F;
+  const uint64_t symbols = uint64_t(values) * (K + 1) + uint64_t(V) * K;
+  if (symbols > (uint64_t(payload.size()) + 8) * geometry::kMaxSymbolsPerByte)
+    return make_error(ErrorCode::truncated, "geometry: " + std::to_string(payload.size()) +
+                                                " payload bytes cannot hold " + std::to_string(symbols) + " values");
+
+  DecodedSegment segment;
+  segment.vertex_count = V;
+  segment.frame_count = F;
+  segment.basis_count = K;
+  std::vector<int32_t> quantized;
+  try {
+    segment.mean.resize(values);
+    segment.basis.resize(values * K);
+    segment.coefficients.resize(size_t(V) * K);
+    quantized.resize(std::max(values, size_t(V) * K));
+  } catch (const std::bad_alloc&) {
+    return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the decoded segment");
+  }
+
+  entropy::RangeDecoder decoder(payload);
+  entropy::BitModel predictor_model;
+  {
+    entropy::IntegerModel model;
+    std::span<int32_t> q(quantized.data(), values);
+    geometry::decode_temporal_vector(decoder, predictor_model, model, q);
+    for (size_t i = 0; i < values; ++i) segment.mean[i] = geometry::dequantize(q[i], mean_step);
+  }
+  for (uint32_t k = 0; k < K; ++k) {
+    entropy::IntegerModel model;
+    std::span<int32_t> q(quantized.data(), values);
+    geometry::decode_temporal_vector(decoder, predictor_model, model, q);
+    const float step = read_f32(&bytes[kFixedHeaderBytes + 4 * k]);
+    float* out = &segment.basis[size_t(k) * values];
+    for (size_t i = 0; i < values; ++i) out[i] = geometry::dequantize(q[i], step);
+    if (decoder.failed()) break;
+  }
+  if (K > 0 && !decoder.failed()) {
+    std::vector<entropy::IntegerModel> models(size_t(geometry::kPredictionContexts) * K);
+    int32_t* q = quantized.data();
+    for (const geometry::VertexPrediction& entry : plan.entries) {
+      entropy::IntegerModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+      int32_t* row = q + size_t(entry.row) * K;
+      for (uint32_t k = 0; k < K; ++k) {
+        int64_t value = geometry::predict_value(entry, q + k, K) + context_models[k].decode(decoder);
+        if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
+          decoder.mark_corrupt();
+          value = 0;
+        }
+        row[k] = int32_t(value);
+      }
+      if (decoder.failed()) break;
+    }
+    for (size_t i = 0; i < size_t(V) * K; ++i)
+      segment.coefficients[i] = geometry::dequantize(q[i], coefficient_step);
+  }
+  if (decoder.overrun()) return make_error(ErrorCode::truncated, "geometry: payload ends before its values");
+  if (decoder.failed()) return make_error(ErrorCode::corrupt, "geometry: impossible value in the payload");
+  // The decoder reads exactly the bytes the encoder wrote: anything else is a damaged stream.
+  if (decoder.bytes_consumed() != payload.size())
+    return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(payload.size() - decoder.bytes_consumed()) +
+                                              " bytes after the payload");
+  return segment;
+}
+
+}  // namespace coddyac

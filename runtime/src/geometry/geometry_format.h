@@ -1,0 +1,65 @@
+// The geometry segment bitstream, shared by coddyac::decode_geometry and the cooker's encoder.
+//
+// Layout (little endian):
+//   0  'C' 'D' 'Y' 'G'            magic
+//   4  u8 version (1), 3 bytes 0
+//   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
+//  12  u32 frame_count F           (>= 1)
+//  16  u32 basis_count K           (<= min(V, 3F))
+//  20  f32 coefficient_step        (absolute, model units)
+//  24  f32 mean_step               (absolute, model units)
+//  28  K x f32 basis_step[k]       (the basis has unit RMS per frame: |b_k|^2 = F)
+//  28 + 4K: one range coded payload:
+//     mean:  temporal predictor bit, then 3F residuals (one IntegerModel)
+//     basis: for each k, temporal predictor bit, then 3F residuals (one IntegerModel per k)
+//     coefficients: rows in VertexPredictionPlan order, K residuals per row, the model chosen by
+//        (prediction context, k)
+// All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step.
+#pragma once
+
+#include "entropy/range_coder.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+namespace coddyac::geometry {
+
+inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
+inline constexpr uint8_t kVersion = 1;
+inline constexpr size_t kFixedHeaderBytes = 28;
+// Quantized values stay within +-2^28, so every prediction (at most three terms) fits in int32.
+inline constexpr int32_t kMaxQuantized = 1 << 28;
+// A range coded integer takes at least 6 binary decisions, each at least ~0.00106 bits (the
+// models never go beyond probability 1 - 48/65536): at most ~1262 integers per byte of payload.
+// The decoder refuses counts above this bound before allocating anything for them.
+inline constexpr uint64_t kMaxSymbolsPerByte = 1300;
+
+// Temporal predictors of a trajectory-like vector (3F values, axes interleaved).
+enum class TemporalPredictor : uint8_t { previous = 0, linear = 1 };
+
+inline int64_t predict_in_time(const int32_t* values, size_t index, TemporalPredictor predictor) {
+  if (index < 3) return 0;
+  if (predictor == TemporalPredictor::linear && index >= 6) return 2 * int64_t(values[index - 3]) - values[index - 6];
+  return values[index - 3];
+}
+
+inline float dequantize(int32_t q, float step) { return float(q) * step; }
+
+inline void write_u32(uint8_t* out, uint32_t v) {
+  for (int i = 0; i < 4; ++i) out[i] = uint8_t(v >> (8 * i));
+}
+inline uint32_t read_u32(const uint8_t* in) {
+  return uint32_t(in[0]) | (uint32_t(in[1]) << 8) | (uint32_t(in[2]) << 16) | (uint32_t(in[3]) << 24);
+}
+
+// Codes one temporal vector: the predictor bit, then the residuals. `values` within kMaxQuantized.
+void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& predictor_model,
+                            entropy::IntegerModel& model, std::span<const int32_t> values,
+                            TemporalPredictor predictor);
+
+// Decodes one temporal vector into `values`; marks the decoder corrupt on values beyond kMaxQuantized.
+void decode_temporal_vector(entropy::RangeDecoder& decoder, entropy::BitModel& predictor_model,
+                            entropy::IntegerModel& model, std::span<int32_t> values);
+
+}  // namespace coddyac::geometry

@@ -1,0 +1,61 @@
+// Which already decoded vertices predict each vertex's PCA coefficients.
+//
+// The plan depends only on a DecodedConnectivity, so the encoder and the decoder derive exactly the
+// same one. It lists every row of the segment (input vertex) once, in coding order: rows in order
+// of first appearance along the Edgebreaker traversal, then rows of isolated vertices, then any
+// input vertex the connectivity never mentions. Each entry names its predictor by rows that come
+// earlier in the plan. Decoded vertices that stand for the same input vertex (non-manifold cuts)
+// share one row: it is coded at its first appearance and simply known afterwards.
+#pragma once
+
+#include <coddyac/connectivity.h>
+#include <coddyac/result.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace coddyac::geometry {
+
+enum class PredictorKind : uint8_t {
+  zero,           // no known neighbour (first vertex of a component, isolated vertex)
+  copy,           // ref[0]: the one known neighbour
+  midpoint,       // floor((ref[0] + ref[1]) / 2): two known neighbours, no triangle across their edge
+  linear,         // 2 * ref[0] - ref[1]: extrapolation along the edge chain ref[1] -> ref[0] -> vertex
+  parallelogram,  // ref[0] + ref[1] - ref[2]: across the edge ref[0]-ref[1] of a decoded triangle
+};
+
+struct VertexPrediction {
+  uint32_t row = 0;  // the input vertex this entry codes
+  PredictorKind kind = PredictorKind::zero;
+  uint32_t ref[3] = {0, 0, 0};  // rows coded earlier in the plan
+};
+
+struct VertexPredictionPlan {
+  uint32_t row_count = 0;                // = connectivity.input_vertex_count
+  std::vector<VertexPrediction> entries;  // row_count entries, every row exactly once
+};
+
+// Builds the plan. Fails (invalid_argument) on a connectivity that breaks its own contract:
+// triangle indices beyond the decoded vertices, input_vertex entries beyond input_vertex_count.
+Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& connectivity);
+
+// The prediction of one integer value (one coefficient index) from the rows' values.
+// `values` is indexed by row; |values| <= 2^28 keeps every intermediate inside int64 and the
+// result inside int32 range.
+inline int64_t predict_value(const VertexPrediction& entry, const int32_t* values, uint32_t stride) {
+  auto at = [&](int i) { return int64_t(values[size_t(entry.ref[i]) * stride]); };
+  switch (entry.kind) {
+    case PredictorKind::zero: return 0;
+    case PredictorKind::copy: return at(0);
+    case PredictorKind::midpoint: return (at(0) + at(1)) >> 1;  // arithmetic shift: floor
+    case PredictorKind::linear: return 2 * at(0) - at(1);
+    case PredictorKind::parallelogram: return at(0) + at(1) - at(2);
+  }
+  return 0;
+}
+
+// Context for the residual models: parallelogram residuals are much smaller than the others.
+inline int prediction_context(PredictorKind kind) { return kind == PredictorKind::parallelogram ? 0 : 1; }
+inline constexpr int kPredictionContexts = 2;
+
+}  // namespace coddyac::geometry

@@ -1,0 +1,274 @@
+// Round trip properties of the geometry codec (encode_geometry -> decode_geometry).
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include "geometry/encoder_common.h"
+#include "geometry/geometry_decoder.h"
+#include "geometry/geometry_format.h"
+#include "geometry/segment_quantizer.h"
+#include "geometry/trajectory_pca.h"
+#include "geometry/vertex_prediction.h"
+#include "geometry_test_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace coddyac {
+namespace {
+
+using cooker::GeometryParams;
+using cooker::SegmentFrames;
+
+struct Fixture {
+  test::GridMesh mesh;
+  DecodedConnectivity connectivity;
+  std::vector<float> positions;
+  uint32_t frames = 0;
+  SegmentFrames view() const { return {mesh.vertex_count, frames, positions}; }
+};
+
+Fixture make_fixture(uint32_t width, uint32_t height, uint32_t frames, uint32_t isolated = 0,
+                     std::vector<uint32_t> cuts = {}) {
+  Fixture f;
+  f.mesh = test::make_grid(width, height, isolated);
+  f.connectivity = test::make_connectivity(f.mesh.triangles, f.mesh.vertex_count, cuts);
+  f.frames = frames;
+  f.positions = test::animate_grid(f.mesh, frames);
+  return f;
+}
+
+std::vector<float> reconstruct_all(const DecodedSegment& s) {
+  std::vector<float> out(size_t(s.frame_count) * s.vertex_count * 3);
+  for (uint32_t f = 0; f < s.frame_count; ++f)
+    s.reconstruct_frame(f, std::span<float>(&out[size_t(f) * s.vertex_count * 3], size_t(s.vertex_count) * 3));
+  return out;
+}
+
+float read_f32(const std::vector<uint8_t>& bytes, size_t at) {
+  uint32_t bits = geometry::read_u32(&bytes[at]);
+  float v;
+  std::memcpy(&v, &bits, 4);
+  return v;
+}
+
+// Independent KG error: straight from the definition, centroid of each original frame.
+double reference_kg(const std::vector<float>& original, const std::vector<float>& decoded, uint32_t V, uint32_t F) {
+  double num = 0, den = 0;
+  for (uint32_t f = 0; f < F; ++f) {
+    double c[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < V; ++i)
+      for (int a = 0; a < 3; ++a) c[a] += original[(size_t(f) * V + i) * 3 + a] / double(V);
+    for (uint32_t i = 0; i < V; ++i)
+      for (int a = 0; a < 3; ++a) {
+        size_t j = (size_t(f) * V + i) * 3 + a;
+        num += (double(original[j]) - decoded[j]) * (double(original[j]) - decoded[j]);
+        den += (original[j] - c[a]) * (original[j] - c[a]);
+      }
+  }
+  return 100.0 * std::sqrt(num / den);
+}
+
+TEST(GeometryCodec, DecodedPositionsWithinTheBoundTheStepsImply) {
+  // With K = full rank nothing is truncated, so every coordinate's error is bounded by the
+  // quantization steps: |dm| + sum_k (|dc_k| |b'_k| + |c_k| |db_k|), each |d| <= step / 2.
+  Fixture fx = make_fixture(9, 7, 12);
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {64, 1.0 / 512, 1.0 / 1024});
+  ASSERT_TRUE(encoded) << encoded.error().describe();
+  auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  const DecodedSegment& s = *decoded;
+  const uint32_t K = s.basis_count, V = s.vertex_count, F = s.frame_count;
+  EXPECT_EQ(K, std::min<uint32_t>(V - 1, 3 * F));
+  const float coefficient_step = read_f32(encoded->bytes, 20), mean_step = read_f32(encoded->bytes, 24);
+  std::vector<float> steps(K);
+  for (uint32_t k = 0; k < K; ++k) steps[k] = read_f32(encoded->bytes, geometry::kFixedHeaderBytes + 4 * k);
+  const std::vector<float> p = reconstruct_all(s);
+  for (uint32_t f = 0; f < F; ++f)
+    for (uint32_t i = 0; i < V; ++i)
+      for (int a = 0; a < 3; ++a) {
+        double bound = mean_step / 2.0;
+        for (uint32_t k = 0; k < K; ++k) {
+          double c = s.coefficients[size_t(i) * K + k], b = s.basis[size_t(k) * 3 * F + 3 * f + a];
+          bound += coefficient_step / 2.0 * std::fabs(b) + (std::fabs(c) + coefficient_step / 2.0) * steps[k] / 2.0;
+        }
+        size_t j = (size_t(f) * V + i) * 3 + size_t(a);
+        ASSERT_LE(std::fabs(double(p[j]) - fx.positions[j]), bound * 1.001 + 1e-5) << "frame " << f << " vertex " << i;
+      }
+}
+
+TEST(GeometryCodec, ReportedKgErrorEqualsIndependentRecomputation) {
+  Fixture fx = make_fixture(20, 15, 30, 3);
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {8, 1.0 / 256, 1.0 / 512});
+  ASSERT_TRUE(encoded) << encoded.error().describe();
+  auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
+  ASSERT_TRUE(decoded);
+  std::vector<float> p = reconstruct_all(*decoded);
+  double reference = reference_kg(fx.positions, p, fx.mesh.vertex_count, fx.frames);
+  EXPECT_GT(reference, 0.0);
+  EXPECT_NEAR(encoded->kg_error_percent, reference, 1e-9 * reference);
+  EXPECT_NEAR(cooker::kg_error_percent(fx.positions, p, fx.mesh.vertex_count, fx.frames), reference,
+              1e-9 * reference);
+  double max_error = 0;
+  for (size_t i = 0; i < p.size() / 3; ++i) {
+    double d = 0;
+    for (int a = 0; a < 3; ++a) d += (double(p[3 * i + a]) - fx.positions[3 * i + a]) * (double(p[3 * i + a]) - fx.positions[3 * i + a]);
+    max_error = std::max(max_error, std::sqrt(d));
+  }
+  EXPECT_NEAR(encoded->max_error, max_error, 1e-9);
+  EXPECT_EQ(encoded->params.basis_count, 8u);
+}
+
+TEST(GeometryCodec, FullRankWithTinyStepsReproducesTheInput) {
+  Fixture fx = make_fixture(6, 5, 8, 2, {7});
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {1000, 1e-7, 1e-7});
+  ASSERT_TRUE(encoded) << encoded.error().describe();
+  EXPECT_LT(encoded->max_error, 2e-5);  // the sheet spans ~2 units: float precision territory
+  EXPECT_LT(encoded->kg_error_percent, 1e-3);
+}
+
+TEST(GeometryCodec, ClosedLoopCoefficientErrorNeverExceedsHalfAStep) {
+  // Prediction along the traversal uses the decoded values, so the error of every coefficient is
+  // its own rounding error, wherever it is in the traversal.
+  Fixture fx = make_fixture(30, 30, 16, 4, {100, 400});
+  const double D = 1.0 / 300;
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {10, D, 1.0 / 2000});
+  ASSERT_TRUE(encoded);
+  auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
+  ASSERT_TRUE(decoded);
+  auto pca = cooker::geometry_detail::compute_trajectory_pca(fx.view(), 10, 1);
+  const uint32_t K = decoded->basis_count;
+  ASSERT_EQ(K, 10u);
+  const float step = read_f32(encoded->bytes, 20);
+  EXPECT_NEAR(step, D * pca.diagonal, 1e-6 * step);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
+  double worst_first_half = 0, worst_second_half = 0;
+  for (size_t e = 0; e < plan->entries.size(); ++e) {
+    uint32_t row = plan->entries[e].row;
+    for (uint32_t k = 0; k < K; ++k) {
+      double exact = pca.projections(row, k) / std::sqrt(double(fx.frames));
+      double error = std::fabs(exact - decoded->coefficients[size_t(row) * K + k]);
+      ASSERT_LE(error, step / 2.0 * (1 + 1e-5) + 1e-7 * std::fabs(exact)) << "row " << row << " k " << k;
+      (e < plan->entries.size() / 2 ? worst_first_half : worst_second_half) =
+          std::max(e < plan->entries.size() / 2 ? worst_first_half : worst_second_half, error);
+    }
+  }
+  EXPECT_GT(worst_second_half, 0.0);
+}
+
+TEST(GeometryCodec, EncoderModelOfTheDecoderIsExact) {
+  // The rate control trusts dequantized_segment; it must equal what decode_geometry returns.
+  Fixture fx = make_fixture(12, 10, 20, 1, {30});
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 6, 1);
+  auto basis = quantize_basis(pca, 6, 1.0 / 700);
+  auto coefficients = quantize_coefficients(pca, 6, 1.0 / 300);
+  ASSERT_TRUE(basis && coefficients);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
+  auto bytes = write_segment(pca, *basis, *coefficients, *plan);
+  auto decoded = decode_geometry(bytes, fx.connectivity);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  DecodedSegment model = dequantized_segment(pca, *basis, *coefficients);
+  EXPECT_EQ(decoded->mean, model.mean);
+  EXPECT_EQ(decoded->basis, model.basis);
+  EXPECT_EQ(decoded->coefficients, model.coefficients);
+}
+
+TEST(GeometryCodec, ErrorEstimateMatchesMeasuredError) {
+  Fixture fx = make_fixture(25, 20, 40, 2);
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 12, 1);
+  auto basis = quantize_basis(pca, 12, 1.0 / 2000);
+  auto coefficients = quantize_coefficients(pca, 12, 1.0 / 800);
+  ASSERT_TRUE(basis && coefficients);
+  ErrorTerms terms = basis_error_terms(pca, *basis);
+  std::vector<double> coefficient_terms = coefficient_error_terms(pca, *coefficients);
+  double estimate = pca.tail_energy(12) + terms.mean;
+  for (int k = 0; k < 12; ++k) estimate += terms.basis[k] + coefficient_terms[k];
+  MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, *basis, *coefficients), 1);
+  EXPECT_NEAR(estimate, measured.squared, 0.05 * measured.squared);
+}
+
+TEST(GeometryCodec, CutCopiesAndIsolatedVerticesDecodeToTheirRows) {
+  Fixture fx = make_fixture(10, 8, 10, 5, {3, 20, 50});
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {30, 1e-5, 1e-5});
+  ASSERT_TRUE(encoded) << encoded.error().describe();
+  EXPECT_LT(encoded->max_error, 1e-3);  // every row, isolated and cut ones included, is right
+  auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
+  ASSERT_TRUE(decoded);
+  EXPECT_EQ(decoded->vertex_count, fx.mesh.vertex_count);
+}
+
+TEST(GeometryCodec, SmallAndDegenerateInputs) {
+  // V = 1, 2, 3 (no room for K beyond V - 1), F = 1, static vertices, K far beyond the rank:
+  // every case encodes, decodes, and never produces NaN.
+  struct Case {
+    uint32_t vertices, frames;
+    bool static_shape;
+  };
+  for (Case c : {Case{1, 1, false}, Case{1, 5, false}, Case{2, 1, false}, Case{2, 7, false}, Case{3, 1, false},
+                 Case{3, 4, false}, Case{3, 4, true}, Case{50, 1, false}, Case{20, 6, true}}) {
+    SCOPED_TRACE(testing::Message() << c.vertices << " vertices, " << c.frames << " frames");
+    std::vector<uint32_t> triangles;
+    if (c.vertices >= 3)
+      for (uint32_t v = 0; v + 2 < c.vertices; ++v) triangles.insert(triangles.end(), {v, v + 1, v + 2});
+    DecodedConnectivity connectivity = test::make_connectivity(triangles, c.vertices);
+    std::vector<float> p(size_t(c.vertices) * c.frames * 3);
+    for (uint32_t f = 0; f < c.frames; ++f)
+      for (uint32_t v = 0; v < c.vertices; ++v)
+        for (int a = 0; a < 3; ++a)
+          p[(size_t(f) * c.vertices + v) * 3 + a] =
+              float(v * (a + 1)) * 0.1f + (c.static_shape ? 0.0f : 0.05f * float(f) * float(a + v % 3));
+    SegmentFrames frames{c.vertices, c.frames, p};
+    for (uint32_t K : {0u, 1u, 500u}) {
+      auto encoded = cooker::encode_geometry(frames, connectivity, {K, 1e-5, 1e-5});
+      ASSERT_TRUE(encoded) << encoded.error().describe();
+      EXPECT_LE(encoded->params.basis_count, std::min(c.vertices - 1, 3 * c.frames));
+      auto decoded = decode_geometry(encoded->bytes, connectivity);
+      ASSERT_TRUE(decoded) << decoded.error().describe();
+      for (float v : reconstruct_all(*decoded)) ASSERT_TRUE(std::isfinite(v));
+      EXPECT_FALSE(std::isnan(encoded->kg_error_percent));
+      if (K == 500) {
+        EXPECT_LT(encoded->max_error, 1e-3);
+      }
+    }
+  }
+}
+
+TEST(GeometryCodec, ReconstructWithFewerBasesIsTheTruncatedSum) {
+  Fixture fx = make_fixture(8, 8, 10);
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {6, 1.0 / 1000, 1.0 / 1000});
+  ASSERT_TRUE(encoded);
+  auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
+  ASSERT_TRUE(decoded);
+  const DecodedSegment& s = *decoded;
+  std::vector<float> p(size_t(s.vertex_count) * 3);
+  s.reconstruct_frame(4, p, 2);
+  for (uint32_t i = 0; i < s.vertex_count; ++i)
+    for (int a = 0; a < 3; ++a) {
+      double expected = s.mean[12 + a];
+      for (uint32_t k = 0; k < 2; ++k) expected += s.coefficients[i * s.basis_count + k] * s.basis[k * 30 + 12 + a];
+      EXPECT_NEAR(p[3 * i + a], expected, 1e-5);
+    }
+}
+
+TEST(GeometryCodec, RejectsInvalidEncoderInput) {
+  Fixture fx = make_fixture(4, 4, 3);
+  EXPECT_FALSE(cooker::encode_geometry(fx.view(), fx.connectivity, {4, 0.0, 1e-3}));
+  SegmentFrames short_frames{fx.mesh.vertex_count, fx.frames,
+                             std::span<const float>(fx.positions).subspan(0, fx.positions.size() - 1)};
+  EXPECT_FALSE(cooker::encode_geometry(short_frames, fx.connectivity, {4, 1e-3, 1e-3}));
+  std::vector<float> nan_positions = fx.positions;
+  nan_positions[5] = std::nanf("");
+  EXPECT_FALSE(cooker::encode_geometry({fx.mesh.vertex_count, fx.frames, nan_positions}, fx.connectivity,
+                                       {4, 1e-3, 1e-3}));
+  DecodedConnectivity other = fx.connectivity;
+  other.input_vertex_count += 1;
+  EXPECT_FALSE(cooker::encode_geometry(fx.view(), other, {4, 1e-3, 1e-3}));
+}
+
+}  // namespace
+}  // namespace coddyac

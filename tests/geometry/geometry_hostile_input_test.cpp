@@ -1,0 +1,163 @@
+// decode_geometry on damaged and hostile bytes: always an error or a well-formed segment, never a
+// crash; and headers that claim more than the bytes can hold are refused before allocating.
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include "geometry/geometry_decoder.h"
+#include "geometry/geometry_format.h"
+#include "geometry_test_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <random>
+
+// Records the largest single allocation, so tests can check what a decode asked for.
+namespace {
+std::atomic<size_t> g_largest_allocation{0};
+}
+void* operator new(size_t size) {
+  size_t seen = g_largest_allocation.load();
+  while (size > seen && !g_largest_allocation.compare_exchange_weak(seen, size)) {
+  }
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+namespace coddyac {
+namespace {
+
+struct Encoded {
+  DecodedConnectivity connectivity;
+  std::vector<uint8_t> bytes;
+};
+
+Encoded encode_small() {
+  test::GridMesh mesh = test::make_grid(8, 6, 2);
+  Encoded e;
+  e.connectivity = test::make_connectivity(mesh.triangles, mesh.vertex_count, {5});
+  std::vector<float> p = test::animate_grid(mesh, 10);
+  auto r = cooker::encode_geometry({mesh.vertex_count, 10, p}, e.connectivity, {6, 1.0 / 500, 1.0 / 1000});
+  EXPECT_TRUE(r);
+  e.bytes = r->bytes;
+  return e;
+}
+
+void expect_well_formed(const DecodedSegment& s, uint32_t vertices) {
+  EXPECT_EQ(s.vertex_count, vertices);
+  EXPECT_EQ(s.mean.size(), size_t(s.frame_count) * 3);
+  EXPECT_EQ(s.basis.size(), size_t(s.frame_count) * 3 * s.basis_count);
+  EXPECT_EQ(s.coefficients.size(), size_t(s.vertex_count) * s.basis_count);
+  for (float v : s.mean) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(GeometryHostileInput, EveryTruncationIsAnError) {
+  Encoded e = encode_small();
+  ASSERT_TRUE(decode_geometry(e.bytes, e.connectivity));
+  for (size_t size = 0; size < e.bytes.size(); ++size) {
+    auto r = decode_geometry(std::span<const uint8_t>(e.bytes.data(), size), e.connectivity);
+    ASSERT_FALSE(r) << "prefix of " << size << " bytes decoded";
+  }
+  std::vector<uint8_t> longer = e.bytes;
+  longer.push_back(0);
+  EXPECT_FALSE(decode_geometry(longer, e.connectivity));
+}
+
+TEST(GeometryHostileInput, BitFlipsNeverCrash) {
+  Encoded e = encode_small();
+  size_t failures = 0, flips = 0;
+  for (size_t byte = 0; byte < e.bytes.size(); ++byte)
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<uint8_t> damaged = e.bytes;
+      damaged[byte] ^= uint8_t(1u << bit);
+      auto r = decode_geometry(damaged, e.connectivity);
+      ++flips;
+      if (!r)
+        ++failures;
+      else
+        expect_well_formed(*r, e.connectivity.input_vertex_count);
+    }
+  EXPECT_GT(failures, flips / 2);  // most damage is detected (length, range and symbol checks)
+}
+
+TEST(GeometryHostileInput, RandomBytesNeverCrash) {
+  Encoded e = encode_small();
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<uint8_t> bytes(rng() % 400);
+    for (uint8_t& b : bytes) b = uint8_t(rng());
+    if (trial % 2 == 0 && bytes.size() >= 28)  // a plausible header over random payload
+      std::copy(e.bytes.begin(), e.bytes.begin() + 28, bytes.begin());
+    auto r = decode_geometry(bytes, e.connectivity);
+    if (r) expect_well_formed(*r, e.connectivity.input_vertex_count);
+  }
+}
+
+std::vector<uint8_t> header(uint32_t vertices, uint32_t frames, uint32_t bases, size_t payload) {
+  std::vector<uint8_t> h(geometry::kFixedHeaderBytes + 4 * size_t(bases) + payload, 0);
+  std::memcpy(h.data(), geometry::kMagic, 4);
+  h[4] = geometry::kVersion;
+  geometry::write_u32(&h[8], vertices);
+  geometry::write_u32(&h[12], frames);
+  geometry::write_u32(&h[16], bases);
+  const float one = 1.0f;
+  uint32_t bits;
+  std::memcpy(&bits, &one, 4);
+  for (size_t at = 20; at + 4 <= geometry::kFixedHeaderBytes + 4 * size_t(bases); at += 4) geometry::write_u32(&h[at], bits);
+  return h;
+}
+
+TEST(GeometryHostileInput, OversizedHeadersAreRefusedBeforeAllocating) {
+  Encoded e = encode_small();
+  const uint32_t V = e.connectivity.input_vertex_count;
+  struct Case {
+    uint32_t frames, bases;
+    ErrorCode expected;
+  };
+  for (Case c : {Case{1000000000u, 4, ErrorCode::limit_exceeded}, Case{60000, 40, ErrorCode::truncated},
+                 Case{60000, 2, ErrorCode::truncated}, Case{100, 5000, ErrorCode::limit_exceeded},
+                 Case{20, 40, ErrorCode::truncated}, Case{10, 40, ErrorCode::corrupt}}) {
+    std::vector<uint8_t> bytes = header(V, c.frames, c.bases, 16);
+    if (bytes.size() > 1000) bytes.resize(1000);
+    g_largest_allocation = 0;
+    auto r = decode_geometry(bytes, e.connectivity);
+    ASSERT_FALSE(r) << c.frames << " frames, " << c.bases << " bases";
+    EXPECT_EQ(r.error().code, c.expected) << r.error().describe();
+    EXPECT_LT(g_largest_allocation.load(), 64u * 1024) << r.error().describe();
+  }
+  // Vertex count that does not match the connectivity.
+  auto r = decode_geometry(header(V + 1, 4, 1, 64), e.connectivity);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::corrupt);
+}
+
+TEST(GeometryHostileInput, LimitsAreHonoured) {
+  Encoded e = encode_small();
+  GeometryLimits tight;
+  tight.max_frames = 9;
+  EXPECT_EQ(decode_geometry(e.bytes, e.connectivity, tight).error().code, ErrorCode::limit_exceeded);
+  tight = {};
+  tight.max_bases = 5;
+  EXPECT_EQ(decode_geometry(e.bytes, e.connectivity, tight).error().code, ErrorCode::limit_exceeded);
+  tight = {};
+  tight.max_decoded_bytes = 100;
+  EXPECT_EQ(decode_geometry(e.bytes, e.connectivity, tight).error().code, ErrorCode::limit_exceeded);
+}
+
+TEST(GeometryHostileInput, BadConnectivityIsAnErrorNotACrash) {
+  Encoded e = encode_small();
+  DecodedConnectivity bad = e.connectivity;
+  bad.triangles[4] = 100000;
+  EXPECT_FALSE(decode_geometry(e.bytes, bad));
+  bad = e.connectivity;
+  bad.input_vertex[3] = bad.input_vertex_count;
+  EXPECT_FALSE(decode_geometry(e.bytes, bad));
+}
+
+}  // namespace
+}  // namespace coddyac

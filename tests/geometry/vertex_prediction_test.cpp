@@ -1,0 +1,73 @@
+// The coefficient prediction plan derived from a decoded connectivity.
+#include "geometry/vertex_prediction.h"
+#include "geometry_test_meshes.h"
+
+#include <gtest/gtest.h>
+
+namespace coddyac {
+namespace {
+
+using geometry::PredictorKind;
+
+TEST(VertexPrediction, EveryRowOnceAndReferencesOnlyEarlierRows) {
+  test::GridMesh mesh = test::make_grid(12, 9, 4);
+  DecodedConnectivity c = test::make_connectivity(mesh.triangles, mesh.vertex_count, {10, 40, 41});
+  ASSERT_GT(c.decoded_vertex_count(), mesh.vertex_count);  // the cuts made copies
+  auto plan = geometry::build_vertex_prediction(c);
+  ASSERT_TRUE(plan);
+  ASSERT_EQ(plan->entries.size(), mesh.vertex_count);
+  std::vector<int> position(mesh.vertex_count, -1);
+  for (size_t e = 0; e < plan->entries.size(); ++e) {
+    ASSERT_EQ(position[plan->entries[e].row], -1) << "row coded twice";
+    position[plan->entries[e].row] = int(e);
+  }
+  int counts[5] = {};
+  for (size_t e = 0; e < plan->entries.size(); ++e) {
+    const auto& entry = plan->entries[e];
+    ++counts[int(entry.kind)];
+    int refs = entry.kind == PredictorKind::zero ? 0
+               : entry.kind == PredictorKind::copy ? 1
+               : entry.kind == PredictorKind::parallelogram ? 3
+                                                              : 2;
+    for (int r = 0; r < refs; ++r) EXPECT_LT(position[entry.ref[r]], int(e)) << "reference not yet decoded";
+  }
+  // A grid in row order: everything past the first triangle is a parallelogram, except the
+  // first row's vertices (chained), and the isolated vertices (no neighbour).
+  EXPECT_EQ(counts[int(PredictorKind::zero)], 1 + 4);
+  EXPECT_GE(counts[int(PredictorKind::parallelogram)], int(mesh.vertex_count) - 12 - 4 - 2);
+  // Isolated vertices come last.
+  for (uint32_t i = 0; i < 4; ++i) EXPECT_EQ(plan->entries[mesh.vertex_count - 4 + i].row, 12u * 9 + i);
+}
+
+TEST(VertexPrediction, DependsOnlyOnTheConnectivity) {
+  test::GridMesh mesh = test::make_grid(7, 7, 1);
+  DecodedConnectivity c = test::make_connectivity(mesh.triangles, mesh.vertex_count, {3});
+  auto a = geometry::build_vertex_prediction(c);
+  auto b = geometry::build_vertex_prediction(c);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->entries.size(), b->entries.size());
+  for (size_t e = 0; e < a->entries.size(); ++e) {
+    EXPECT_EQ(a->entries[e].row, b->entries[e].row);
+    EXPECT_EQ(a->entries[e].kind, b->entries[e].kind);
+    for (int r = 0; r < 3; ++r) EXPECT_EQ(a->entries[e].ref[r], b->entries[e].ref[r]);
+  }
+}
+
+TEST(VertexPrediction, PredictorsAreExactIntegerArithmetic) {
+  int32_t values[4] = {10, -7, 3, 0};
+  geometry::VertexPrediction p;
+  p.ref[0] = 0;
+  p.ref[1] = 1;
+  p.ref[2] = 2;
+  p.kind = PredictorKind::parallelogram;
+  EXPECT_EQ(geometry::predict_value(p, values, 1), 10 - 7 - 3);
+  p.kind = PredictorKind::linear;
+  EXPECT_EQ(geometry::predict_value(p, values, 1), 27);
+  p.kind = PredictorKind::midpoint;
+  EXPECT_EQ(geometry::predict_value(p, values, 1), 1);  // floor(3 / 2)
+  p.kind = PredictorKind::copy;
+  EXPECT_EQ(geometry::predict_value(p, values, 1), 10);
+}
+
+}  // namespace
+}  // namespace coddyac
