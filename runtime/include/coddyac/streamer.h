@@ -72,14 +72,14 @@ class AssetSegmentSource final : public SegmentSource {
   }
 
   const StreamLayout& layout() const override { return layout_; }
-  Result<DecodedSegment> decode(uint32_t segment) const override { return asset_.decode_segment(segment, *topology_); }
+  Result<DecodedSegment> decode(uint32_t segment) const override { return (asset_.*decode_)(segment, *topology_); }
 
   const Asset& asset() const { return asset_; }
   const std::shared_ptr<const Topology>& topology() const { return topology_; }
 
  private:
   AssetSegmentSource(Asset asset, std::shared_ptr<const Topology> topology)
-      : asset_(std::move(asset)), topology_(std::move(topology)) {
+      : asset_(std::move(asset)), topology_(std::move(topology)), decode_(&Asset::decode_segment) {
     layout_.vertex_count = asset_.vertex_count();
     layout_.clips = asset_.clips();
     layout_.segments = asset_.segments();
@@ -87,6 +87,9 @@ class AssetSegmentSource final : public SegmentSource {
   Asset asset_;
   std::shared_ptr<const Topology> topology_;
   StreamLayout layout_;
+  // Bound in the constructor, so that only code which creates the adapter references the asset
+  // library (a compiler may speculatively inline decode() wherever SegmentSource::decode is called).
+  Result<DecodedSegment> (Asset::*decode_)(uint32_t, const Topology&) const = nullptr;
 };
 
 // Where one playing instance is. `speed` scales time when the player advances it (negative plays

@@ -147,6 +147,7 @@ class GpuInstance {
   uint64_t memory_bytes() const;
 
   struct Impl;
+  Impl& impl() { return *impl_; }
 
  private:
   explicit GpuInstance(std::unique_ptr<Impl> impl);

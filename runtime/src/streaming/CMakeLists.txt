@@ -1,0 +1,3 @@
+coddyac_runtime_library(coddyac_streaming
+  SOURCES clip_timing.cpp streamer.cpp
+  DEPS Threads::Threads)
