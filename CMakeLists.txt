@@ -55,3 +55,6 @@ if(CODDYAC_BUILD_TESTS OR CODDYAC_BUILD_BENCHMARKS OR CODDYAC_BUILD_FUZZERS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(cmake/CoddyacCook.cmake)
+include(cmake/CoddyacInstall.cmake)
