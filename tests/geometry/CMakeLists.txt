@@ -5,3 +5,5 @@ coddyac_add_test(geometry_codec_test SOURCES geometry_codec_test.cpp vertex_pred
 target_include_directories(geometry_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/cooker/src)
 coddyac_add_test(geometry_hostile_input_test SOURCES geometry_hostile_input_test.cpp
   DEPS coddyac_geometry_encoder LABELS codec)
+coddyac_add_test(geometry_rate_control_test SOURCES geometry_rate_control_test.cpp
+  DEPS coddyac_geometry_encoder LABELS codec)

@@ -1,0 +1,224 @@
+// encode_geometry_for_error: the smallest output whose KG error is at most the target.
+//
+// The PCA is computed once, for the largest K worth considering (enough components to bring the
+// truncation error under the budget, and half as many again). For a candidate (K, Q/D ratio), the
+// largest coefficient step D whose estimated error fits the budget is found by bisection: the
+// estimate (segment_quantizer.h) costs O(V K + K F), no reconstruction. Only each candidate's final
+// steps are entropy coded, to compare sizes. K is searched coarse to fine (the size is close to
+// unimodal in K), the ratio around the high-rate optimum V Q^2 = F D^2. The winner is decoded and
+// its exact error measured; when the estimate was optimistic the steps shrink until it fits.
+// Candidates run in parallel; each is computed independently and ties break on K, so the output
+// is byte-identical whatever the thread count.
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include "geometry/encoder_common.h"
+#include "geometry/geometry_decoder.h"
+#include "geometry/parallel_for.h"
+#include "geometry/segment_quantizer.h"
+#include "geometry/trajectory_pca.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <string>
+
+namespace coddyac::cooker {
+
+using namespace geometry_detail;
+
+namespace {
+
+// Aim a little under the budget: the estimate leaves out cross terms of the quantization noise.
+constexpr double kBudgetShare = 0.97;
+constexpr double kMinStep = 1e-7, kMaxStep = 0.25;
+constexpr int kBisectionSteps = 14;
+
+struct Candidate {
+  uint32_t basis_count = 0;
+  double ratio = 1.0;  // Q / (D sqrt(F / V))
+  double coefficient_step = 0.0;
+  double basis_step = 0.0;
+  size_t bytes = ~size_t(0);
+  bool feasible = false;
+};
+
+class Search {
+ public:
+  Search(const TrajectoryPca& pca, const geometry::VertexPredictionPlan& plan, double budget)
+      : pca_(pca), plan_(plan), budget_(budget),
+        balance_(std::sqrt(double(pca.frame_count) / double(std::max(1u, pca.vertex_count)))) {}
+
+  double basis_step_for(double coefficient_step, double ratio) const {
+    return std::clamp(coefficient_step * ratio * balance_, kMinStep, kMaxStep);
+  }
+
+  std::optional<double> estimated_error(uint32_t K, double coefficient_step, double basis_step) const {
+    auto basis = quantize_basis(pca_, K, basis_step);
+    auto coefficients = quantize_coefficients(pca_, K, coefficient_step);
+    if (!basis || !coefficients) return std::nullopt;
+    ErrorTerms terms = basis_error_terms(pca_, *basis);
+    std::vector<double> coefficient_terms = coefficient_error_terms(pca_, *coefficients);
+    double error = pca_.tail_energy(K) + terms.mean;
+    for (uint32_t k = 0; k < K; ++k) error += terms.basis[k] + coefficient_terms[k];
+    return error;
+  }
+
+  Candidate evaluate(uint32_t K, double ratio) const {
+    Candidate c;
+    c.basis_count = K;
+    c.ratio = ratio;
+    if (pca_.tail_energy(K) >= budget_ * kBudgetShare) return c;
+    // Largest D (log bisection) whose estimated error fits.
+    double lo = std::log(kMinStep), hi = std::log(kMaxStep);
+    auto fits = [&](double log_step) {
+      double d = std::exp(log_step);
+      auto e = estimated_error(K, d, basis_step_for(d, ratio));
+      return e && *e <= budget_ * kBudgetShare;
+    };
+    if (!fits(lo)) return c;
+    if (fits(hi)) {
+      lo = hi;
+    } else {
+      for (int i = 0; i < kBisectionSteps; ++i) {
+        double mid = 0.5 * (lo + hi);
+        (fits(mid) ? lo : hi) = mid;
+      }
+    }
+    c.coefficient_step = std::exp(lo);
+    c.basis_step = basis_step_for(c.coefficient_step, ratio);
+    auto bytes = encode(K, c.coefficient_step, c.basis_step);
+    if (!bytes) return c;
+    c.bytes = bytes->size();
+    c.feasible = true;
+    return c;
+  }
+
+  Result<std::vector<uint8_t>> encode(uint32_t K, double coefficient_step, double basis_step) const {
+    auto basis = quantize_basis(pca_, K, basis_step);
+    if (!basis) return basis.error();
+    auto coefficients = quantize_coefficients(pca_, K, coefficient_step);
+    if (!coefficients) return coefficients.error();
+    return write_segment(pca_, *basis, *coefficients, plan_);
+  }
+
+ private:
+  const TrajectoryPca& pca_;
+  const geometry::VertexPredictionPlan& plan_;
+  double budget_;
+  double balance_;
+};
+
+bool better(const Candidate& a, const Candidate& b) {
+  if (a.feasible != b.feasible) return a.feasible;
+  if (a.bytes != b.bytes) return a.bytes < b.bytes;
+  if (a.basis_count != b.basis_count) return a.basis_count < b.basis_count;
+  return a.ratio < b.ratio;
+}
+
+}  // namespace
+
+Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& frames,
+                                                       const DecodedConnectivity& connectivity,
+                                                       double target_kg_error_percent,
+                                                       const GeometryEncodeOptions& options) {
+  CODDYAC_TRY(validate_frames(frames, connectivity));
+  if (!(target_kg_error_percent > 0.0) || !std::isfinite(target_kg_error_percent))
+    return make_error(ErrorCode::invalid_argument, "geometry: target KG error must be positive and finite");
+  auto plan = geometry::build_vertex_prediction(connectivity);
+  if (!plan) return plan.error();
+  const unsigned threads = std::max(1u, options.threads);
+  const double denominator = kg_denominator(frames);
+  const double budget = std::pow(target_kg_error_percent / 100.0, 2.0) * denominator;
+
+  const uint32_t max_bases = GeometryLimits{}.max_bases;
+  const TrajectoryPca pca =
+      compute_trajectory_pca(frames, max_bases, threads, budget * kBudgetShare * 0.5, 1.5);
+  Search search(pca, *plan, budget);
+
+  const uint32_t available = pca.component_count();
+  uint32_t first = 0;
+  while (first < available && pca.tail_energy(first) >= budget * kBudgetShare) ++first;
+
+  std::map<std::pair<uint32_t, double>, Candidate> evaluated;
+  auto run = [&](const std::vector<std::pair<uint32_t, double>>& wanted) {
+    std::vector<std::pair<uint32_t, double>> todo;
+    for (const auto& w : wanted)
+      if (!evaluated.count(w) && std::find(todo.begin(), todo.end(), w) == todo.end()) todo.push_back(w);
+    std::vector<Candidate> results(todo.size());
+    parallel_for(todo.size(), threads, [&](size_t i) { results[i] = search.evaluate(todo[i].first, todo[i].second); });
+    for (size_t i = 0; i < todo.size(); ++i) evaluated[todo[i]] = results[i];
+  };
+  auto best_of = [&](double ratio, bool any_ratio) {
+    Candidate best;
+    for (const auto& [key, c] : evaluated)
+      if ((any_ratio || key.second == ratio) && better(c, best)) best = c;
+    return best;
+  };
+
+  Candidate best;
+  if (first <= available && available > 0 && pca.centered_energy > 0.0) {
+    // Coarse K scan (geometric from the first feasible K up to all components), at the
+    // high-rate optimal ratio.
+    std::vector<uint32_t> ks;
+    const uint32_t lo = std::max(first, 1u), hi = available;
+    const int points = 8;
+    for (int i = 0; i < points; ++i) {
+      double t = points == 1 ? 0.0 : double(i) / double(points - 1);
+      uint32_t k = uint32_t(std::lround(double(lo) * std::pow(double(hi) / double(lo), t)));
+      ks.push_back(std::clamp(k, lo, hi));
+    }
+    std::vector<std::pair<uint32_t, double>> wanted;
+    for (uint32_t k : ks) wanted.push_back({k, 1.0});
+    run(wanted);
+    // Refine K around the best: halve the spacing until neighbours are adjacent.
+    for (int round = 0; round < 6; ++round) {
+      Candidate b = best_of(1.0, false);
+      if (!b.feasible) break;
+      uint32_t below = lo, above = hi;
+      for (const auto& [key, c] : evaluated) {
+        if (key.second != 1.0) continue;
+        if (key.first < b.basis_count) below = std::max(below, key.first);
+        if (key.first > b.basis_count) above = std::min(above, key.first);
+      }
+      std::vector<std::pair<uint32_t, double>> next;
+      if (b.basis_count - below > 1) next.push_back({(b.basis_count + below) / 2, 1.0});
+      if (above - b.basis_count > 1) next.push_back({(b.basis_count + above + 1) / 2, 1.0});
+      if (next.empty()) break;
+      run(next);
+    }
+    // Ratio of basis to coefficient step around the high-rate optimum, at the best K.
+    Candidate b = best_of(1.0, false);
+    if (b.feasible) {
+      run({{b.basis_count, 0.5}, {b.basis_count, 0.7}, {b.basis_count, 1.4}, {b.basis_count, 2.0}});
+      Candidate r = best_of(0.0, true);
+      if (r.ratio != 1.0 && r.basis_count > 1)  // the ratio moved: check K's neighbours with it
+        run({{r.basis_count - 1, r.ratio}, {r.basis_count + 1, r.ratio}});
+    }
+    best = best_of(0.0, true);
+  }
+
+  if (!best.feasible) {
+    // No component (static or single-point data) or nothing fits: the mean alone, fine steps.
+    best.basis_count = std::min(available, first);
+    best.coefficient_step = kMinStep;
+    best.basis_step = kMinStep;
+  }
+
+  // Exact check by decoding; shrink the steps while the estimate was too optimistic.
+  for (int attempt = 0;; ++attempt) {
+    auto bytes = search.encode(best.basis_count, best.coefficient_step, best.basis_step);
+    if (!bytes) return bytes.error();
+    GeometryParams params{best.basis_count, best.coefficient_step, best.basis_step};
+    auto result = finish_encoding(frames, *plan, std::move(*bytes), params, threads);
+    if (!result) return result;
+    if (result->kg_error_percent <= target_kg_error_percent || attempt >= 30 ||
+        best.coefficient_step <= kMinStep)
+      return result;
+    double shrink = std::clamp(target_kg_error_percent / result->kg_error_percent, 0.5, 0.97);
+    best.coefficient_step = std::max(kMinStep, best.coefficient_step * shrink);
+    best.basis_step = std::max(kMinStep, best.basis_step * shrink);
+  }
+}
+
+}  // namespace coddyac::cooker

@@ -1,0 +1,5 @@
+add_executable(geometry_bench geometry_bench.cpp)
+target_link_libraries(geometry_bench PRIVATE coddyac_geometry_encoder coddyac_runtime_internal)
+target_include_directories(geometry_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(geometry_bench PRIVATE CODDYAC_ASSETS_DIR="${CODDYAC_ASSETS_DIR}")
+coddyac_set_warnings(geometry_bench)

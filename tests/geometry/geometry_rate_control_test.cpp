@@ -1,0 +1,92 @@
+// encode_geometry_for_error: meets the target, spends fewer bytes on looser targets, and gives
+// byte-identical output whatever the thread count.
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include "geometry/geometry_decoder.h"
+#include "geometry_test_meshes.h"
+
+#include <gtest/gtest.h>
+
+namespace coddyac {
+namespace {
+
+struct Data {
+  test::GridMesh mesh;
+  DecodedConnectivity connectivity;
+  std::vector<float> positions;
+  uint32_t frames;
+  cooker::SegmentFrames view() const { return {mesh.vertex_count, frames, positions}; }
+};
+
+Data make_data(uint32_t w, uint32_t h, uint32_t frames) {
+  Data d;
+  d.mesh = test::make_grid(w, h, 2);
+  d.connectivity = test::make_connectivity(d.mesh.triangles, d.mesh.vertex_count, {17});
+  d.frames = frames;
+  d.positions = test::animate_grid(d.mesh, frames, 2e-4f);
+  return d;
+}
+
+TEST(GeometryRateControl, MeetsTheTargetErrorMeasuredByDecoding) {
+  Data d = make_data(24, 20, 40);
+  size_t previous_bytes = ~size_t(0);
+  for (double target : {0.1, 0.3, 1.0, 3.0}) {
+    SCOPED_TRACE(target);
+    auto r = cooker::encode_geometry_for_error(d.view(), d.connectivity, target);
+    ASSERT_TRUE(r) << r.error().describe();
+    EXPECT_LE(r->kg_error_percent, target);
+    EXPECT_GT(r->kg_error_percent, 0.5 * target);  // not wastefully precise
+    // The reported error is the decoder's: recompute it from the bytes.
+    auto decoded = decode_geometry(r->bytes, d.connectivity);
+    ASSERT_TRUE(decoded);
+    std::vector<float> p(d.positions.size());
+    for (uint32_t f = 0; f < d.frames; ++f)
+      decoded->reconstruct_frame(f, std::span<float>(&p[size_t(f) * d.mesh.vertex_count * 3], d.mesh.vertex_count * 3));
+    EXPECT_NEAR(cooker::kg_error_percent(d.positions, p, d.mesh.vertex_count, d.frames), r->kg_error_percent,
+                1e-9 * target);
+    EXPECT_LT(r->bytes.size(), previous_bytes);
+    previous_bytes = r->bytes.size();
+  }
+}
+
+TEST(GeometryRateControl, ByteIdenticalWhateverTheThreadCount) {
+  // 3F = 150 < V, so the covariance path with its blocked, parallel products is used.
+  Data d = make_data(50, 50, 50);
+  std::vector<uint8_t> reference;
+  for (uint32_t threads : {1u, 2u, 3u, 8u}) {
+    cooker::GeometryEncodeOptions options;
+    options.threads = threads;
+    auto r = cooker::encode_geometry_for_error(d.view(), d.connectivity, 0.2, options);
+    ASSERT_TRUE(r) << r.error().describe();
+    if (reference.empty())
+      reference = r->bytes;
+    else
+      EXPECT_EQ(r->bytes, reference) << threads << " threads";
+  }
+}
+
+TEST(GeometryRateControl, SmallAndStaticInputs) {
+  // One frame, one vertex, a static sheet: the target is still met (or the error is zero).
+  for (uint32_t frames : {1u, 3u}) {
+    for (uint32_t w : {1u, 2u, 6u}) {
+      test::GridMesh mesh = test::make_grid(w, w);
+      DecodedConnectivity c = test::make_connectivity(mesh.triangles, mesh.vertex_count);
+      std::vector<float> p = test::animate_grid(mesh, 1, 0.0f);
+      std::vector<float> all;
+      for (uint32_t f = 0; f < frames; ++f) all.insert(all.end(), p.begin(), p.end());  // static
+      auto r = cooker::encode_geometry_for_error({mesh.vertex_count, frames, all}, c, 0.5);
+      ASSERT_TRUE(r) << r.error().describe();
+      EXPECT_LE(r->kg_error_percent, 0.5) << w << "x" << w << ", " << frames << " frames";
+      EXPECT_TRUE(decode_geometry(r->bytes, c));
+    }
+  }
+}
+
+TEST(GeometryRateControl, RejectsBadTargets) {
+  Data d = make_data(4, 4, 4);
+  EXPECT_FALSE(cooker::encode_geometry_for_error(d.view(), d.connectivity, 0.0));
+  EXPECT_FALSE(cooker::encode_geometry_for_error(d.view(), d.connectivity, -1.0));
+}
+
+}  // namespace
+}  // namespace coddyac
