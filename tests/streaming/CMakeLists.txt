@@ -1,0 +1,4 @@
+coddyac_add_test(streaming_test
+  SOURCES streaming_test.cpp clip_timing_test.cpp
+  DEPS coddyac_streaming
+  LABELS streaming)
