@@ -1,0 +1,252 @@
+// The cook job: prepare the mesh, encode connectivity and each segment's geometry, lay out the
+// .cmp, then decode it with the runtime to measure what a game will see.
+#include <coddyac/cooker/cook.h>
+
+#include <coddyac/asset.h>
+#include <coddyac/cooker/connectivity_encoder.h>
+#include <coddyac/cooker/container_writer.h>
+#include <coddyac/cooker/mesh_preparation.h>
+
+#include "cook/triangle_matching.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace coddyac::cooker {
+
+namespace {
+
+struct SegmentPlan {
+  uint32_t clip;
+  uint32_t first_frame;   // within the clip
+  uint32_t global_frame;  // first frame in SourceAnimation::positions
+  uint32_t frame_count;
+};
+
+std::vector<SegmentPlan> plan_segments(const SourceAnimation& animation, uint32_t segment_frames) {
+  std::vector<SegmentPlan> plan;
+  uint32_t global = 0;
+  for (uint32_t c = 0; c < animation.clips.size(); ++c) {
+    uint32_t frames = animation.clips[c].frame_count;
+    uint32_t length = segment_frames == 0 ? frames : segment_frames;
+    for (uint32_t first = 0; first < frames; first += length) {
+      plan.push_back(SegmentPlan{c, first, global + first, std::min(length, frames - first)});
+    }
+    global += frames;
+  }
+  return plan;
+}
+
+std::array<float, 3> component_min(std::array<float, 3> a, const float* p) {
+  for (int k = 0; k < 3; ++k) a[k] = std::min(a[k], p[k]);
+  return a;
+}
+std::array<float, 3> component_max(std::array<float, 3> a, const float* p) {
+  for (int k = 0; k < 3; ++k) a[k] = std::max(a[k], p[k]);
+  return a;
+}
+
+// Decodes the written file as the runtime would and compares every frame with the source.
+Result<void> verify(const std::vector<uint8_t>& bytes, const SourceAnimation& animation, const PreparedMesh& mesh,
+                    CookStats& stats, const CookOptions& options) {
+  auto asset = Asset::open_memory(bytes);
+  if (!asset) return make_error(ErrorCode::internal, "the cooked file does not open: " + asset.error().describe());
+  auto topology = asset->decode_topology();
+  if (!topology) return make_error(ErrorCode::internal, "cooked topology does not decode: " + topology.error().describe());
+
+  // The render triangles must be the source's (as oriented triangles up to rotation).
+  auto sorted_triangles = [](std::span<const uint32_t> triangles) {
+    std::vector<std::array<uint32_t, 3>> out;
+    for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+      std::array<uint32_t, 3> best{triangles[t], triangles[t + 1], triangles[t + 2]};
+      for (int r = 1; r < 3; ++r) {
+        std::array<uint32_t, 3> key{triangles[t + r], triangles[t + (r + 1) % 3], triangles[t + (r + 2) % 3]};
+        best = std::min(best, key);
+      }
+      out.push_back(best);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  if (sorted_triangles(topology->render_triangles) != sorted_triangles(mesh.render_triangles) ||
+      topology->source_to_render != mesh.source_to_render) {
+    return make_error(ErrorCode::internal, "cooked render triangles or source map differ from the input");
+  }
+
+  const uint32_t S = animation.vertex_count;
+  std::vector<float> decoded(size_t(S) * 3);
+  double error_squared = 0.0, spread_squared = 0.0, max_error_squared = 0.0;
+  const auto& segments = asset->segments();
+  uint32_t global = 0;
+  for (uint32_t c = 0; c < asset->clips().size(); ++c) {
+    const ClipInfo& clip = asset->clips()[c];
+    for (uint32_t s = clip.first_segment; s < clip.first_segment + clip.segment_count; ++s) {
+      auto segment = asset->decode_segment(s, *topology);
+      if (!segment) return make_error(ErrorCode::internal, "cooked segment does not decode: " + segment.error().describe());
+      for (uint32_t f = 0; f < segments[s].frame_count; ++f) {
+        CODDYAC_TRY(reconstruct_source_positions(*topology, *segment, f, decoded));
+        const float* original = animation.frame_positions(global + segments[s].first_frame + f);
+        double centroid[3] = {0, 0, 0};
+        for (uint32_t v = 0; v < S; ++v) {
+          for (int k = 0; k < 3; ++k) centroid[k] += original[size_t(v) * 3 + k];
+        }
+        for (double& x : centroid) x /= S;
+        for (uint32_t v = 0; v < S; ++v) {
+          double e = 0.0;
+          for (int k = 0; k < 3; ++k) {
+            double d = double(original[size_t(v) * 3 + k]) - decoded[size_t(v) * 3 + k];
+            double r = double(original[size_t(v) * 3 + k]) - centroid[k];
+            e += d * d;
+            spread_squared += r * r;
+          }
+          error_squared += e;
+          max_error_squared = std::max(max_error_squared, e);
+        }
+      }
+      if (options.progress) options.progress("verify", s + 1, uint32_t(segments.size()));
+    }
+    global += clip.frame_count;
+  }
+  stats.kg_error_percent = spread_squared > 0 ? 100.0 * std::sqrt(error_squared / spread_squared) : 0.0;
+  stats.max_error = std::sqrt(max_error_squared);
+  return {};
+}
+
+}  // namespace
+
+Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOptions& options) {
+  if (animation.clips.empty()) return make_error(ErrorCode::invalid_argument, "the animation has no clips");
+  for (const SourceClip& clip : animation.clips) {
+    if (clip.frame_count == 0) return make_error(ErrorCode::invalid_argument, "clip '" + clip.name + "' has no frames");
+    if (!(clip.frames_per_second > 0) || !std::isfinite(clip.frames_per_second)) {
+      return make_error(ErrorCode::invalid_argument, "clip '" + clip.name + "' has a bad frame rate");
+    }
+  }
+  if (!animation.triangle_material.empty() && animation.triangle_material.size() * 3 != animation.triangles.size()) {
+    return make_error(ErrorCode::invalid_argument, "triangle_material must hold one entry per triangle");
+  }
+  auto prepared = prepare_mesh(animation);
+  if (!prepared) return prepared.error();
+  const PreparedMesh& mesh = *prepared;
+
+  AssetContents contents;
+  CookStats stats;
+  stats.source_vertices = animation.vertex_count;
+  stats.render_vertices = mesh.render_vertex_count();
+  stats.welded_vertices = mesh.vertex_count;
+  stats.triangles = uint32_t(animation.triangles.size() / 3);
+  stats.frames = animation.total_frames();
+  stats.clips = uint32_t(animation.clips.size());
+
+  // Connectivity, then what the decoder will make of it: the order everything else follows.
+  if (options.progress) options.progress("connectivity", 0, 1);
+  ConnectivityStats connectivity_stats;
+  auto connectivity = encode_connectivity(mesh.triangles, mesh.vertex_count, &connectivity_stats);
+  if (!connectivity) return make_error(connectivity.error().code, "connectivity: " + connectivity.error().message);
+  contents.connectivity_bytes = std::move(connectivity.value());
+  auto decoded = decode_connectivity(contents.connectivity_bytes);
+  if (!decoded) return make_error(ErrorCode::internal, "connectivity does not decode: " + decoded.error().describe());
+  contents.connectivity = std::move(decoded.value());
+  auto match = match_decoded_triangles(mesh.triangles, contents.connectivity);
+  if (!match) return match.error();
+  if (options.progress) options.progress("connectivity", 1, 1);
+
+  contents.source_to_render = mesh.source_to_render;
+  contents.render_to_vertex = mesh.render_to_vertex;
+  contents.texcoords = mesh.texcoords;
+  contents.corner_render.resize(match->source_corner.size());
+  for (size_t corner = 0; corner < match->source_corner.size(); ++corner) {
+    contents.corner_render[corner] = mesh.render_triangles[match->source_corner[corner]];
+  }
+
+  // Materials: one default if the source has none; each decoded triangle keeps its source one.
+  for (const SourceMaterial& m : animation.materials) {
+    contents.materials.push_back(Material{m.name, m.base_color_factor, m.base_color_image});
+  }
+  if (contents.materials.empty()) contents.materials.push_back(Material{"default", {1, 1, 1, 1}, -1});
+  contents.triangle_material.resize(match->source_triangle.size(), 0);
+  if (!animation.triangle_material.empty()) {
+    for (size_t t = 0; t < match->source_triangle.size(); ++t) {
+      uint32_t m = animation.triangle_material[match->source_triangle[t]];
+      if (m >= contents.materials.size()) return make_error(ErrorCode::invalid_argument, "triangle material out of range");
+      contents.triangle_material[t] = m;
+    }
+  }
+  for (const SourceImage& image : animation.images) {
+    contents.images.push_back(Image{image.name, image.mime_type, image.encoded});
+  }
+
+  // Geometry, segment by segment (each with its own basis), in playback order.
+  std::vector<SegmentPlan> plan = plan_segments(animation, options.segment_frames);
+  GeometryEncodeOptions geometry_options;
+  geometry_options.threads = std::max(1u, options.threads);
+  for (size_t s = 0; s < plan.size(); ++s) {
+    const SegmentPlan& p = plan[s];
+    if (options.progress) options.progress("geometry", uint32_t(s), uint32_t(plan.size()));
+    std::vector<float> positions = welded_frames(animation, mesh, p.global_frame, p.frame_count);
+    SegmentFrames frames{mesh.vertex_count, p.frame_count, positions};
+    auto encoded = options.explicit_parameters
+                       ? encode_geometry(frames, contents.connectivity, options.parameters, geometry_options)
+                       : encode_geometry_for_error(frames, contents.connectivity, options.target_kg_error_percent,
+                                                   geometry_options);
+    if (!encoded) {
+      return make_error(encoded.error().code, "clip '" + animation.clips[p.clip].name + "', segment at frame " +
+                                                  std::to_string(p.first_frame) + ": " + encoded.error().message);
+    }
+    SegmentInfo info;
+    info.clip = p.clip;
+    info.first_frame = p.first_frame;
+    info.frame_count = p.frame_count;
+    info.basis_count = encoded->params.basis_count;
+    info.compressed_bytes = encoded->bytes.size();
+    contents.segments.push_back(info);
+    stats.segments.push_back(SegmentStats{p.clip, p.first_frame, p.frame_count, info.basis_count,
+                                          encoded->bytes.size(), encoded->kg_error_percent});
+    stats.max_bases = std::max(stats.max_bases, info.basis_count);
+    stats.bytes_geometry += encoded->bytes.size();
+    contents.segment_bytes.push_back(std::move(encoded->bytes));
+  }
+  if (options.progress) options.progress("geometry", uint32_t(plan.size()), uint32_t(plan.size()));
+
+  // Clips with their bounds over all frames (source positions).
+  uint32_t global = 0, next_segment = 0;
+  for (uint32_t c = 0; c < animation.clips.size(); ++c) {
+    const SourceClip& source = animation.clips[c];
+    ClipInfo clip;
+    clip.name = source.name;
+    clip.frames_per_second = source.frames_per_second;
+    clip.frame_count = source.frame_count;
+    clip.first_segment = next_segment;
+    while (next_segment < plan.size() && plan[next_segment].clip == c) ++next_segment;
+    clip.segment_count = next_segment - clip.first_segment;
+    clip.bounds_min.fill(std::numeric_limits<float>::max());
+    clip.bounds_max.fill(std::numeric_limits<float>::lowest());
+    for (uint32_t f = 0; f < source.frame_count; ++f) {
+      const float* p = animation.frame_positions(global + f);
+      for (uint32_t v = 0; v < animation.vertex_count; ++v) {
+        clip.bounds_min = component_min(clip.bounds_min, p + size_t(v) * 3);
+        clip.bounds_max = component_max(clip.bounds_max, p + size_t(v) * 3);
+      }
+    }
+    global += source.frame_count;
+    contents.clips.push_back(std::move(clip));
+  }
+
+  auto bytes = build_asset(contents);
+  if (!bytes) return make_error(ErrorCode::internal, "laying out the asset: " + bytes.error().message);
+
+  CookResult result;
+  result.bytes = std::move(bytes.value());
+  stats.bytes_total = result.bytes.size();
+  stats.bytes_connectivity = contents.connectivity_bytes.size();
+  stats.bits_per_frame_vertex = double(stats.bytes_total) * 8.0 / (double(stats.source_vertices) * stats.frames);
+  stats.connectivity_bits_per_triangle =
+      stats.triangles ? double(stats.bytes_connectivity) * 8.0 / stats.triangles : 0.0;
+  CODDYAC_TRY(verify(result.bytes, animation, mesh, stats, options));
+  result.stats = std::move(stats);
+  return result;
+}
+
+}  // namespace coddyac::cooker
