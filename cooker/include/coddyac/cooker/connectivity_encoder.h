@@ -13,13 +13,19 @@ namespace coddyac::cooker {
 
 struct ConnectivityStats {
   uint32_t components = 0;
-  uint32_t handles = 0;           // S-triangle pairs recorded
+  uint32_t handles = 0;           // edge pairs recorded explicitly (one or more per handle)
   uint32_t holes = 0;             // boundary loops
   uint32_t cut_vertices = 0;      // extra vertices made when cutting non-manifold input
   uint32_t isolated_vertices = 0;
   uint32_t clers_counts[5] = {};  // C, L, E, R, S
   uint64_t bytes = 0;
-  double bits_per_triangle = 0.0;
+  double bits_per_triangle = 0.0;  // all bytes (header included) per input triangle
+  // Breakdown of `bytes`: the traversal (CLERS symbols, zip and skip decisions, explicit edge
+  // gluings) and the vertex map with the degenerate triangles (the rest is the 16-byte header).
+  uint64_t traversal_bytes = 0;
+  uint64_t vertex_map_bytes = 0;
+  uint32_t zip_vetoes = 0;        // zips the encoder had to refuse (meshes with handles)
+  uint32_t explicit_gluings = 0;  // edges glued explicitly after the traversal (= handles)
 };
 
 // Encodes `triangles` (3 indices each, all < vertex_count). Any input is accepted: non-manifold

@@ -1,0 +1,3 @@
+coddyac_cooker_library(coddyac_connectivity_encoder
+  SOURCES connectivity_encoder.cpp manifold_cut.cpp
+  DEPS coddyac_connectivity_decoder coddyac_entropy)

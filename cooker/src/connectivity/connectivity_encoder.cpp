@@ -1,0 +1,254 @@
+// Connectivity encoder: any triangle list to the Edgebreaker stream described in
+// runtime/src/connectivity/connectivity_decoder.cpp.
+//
+// The mesh is first made a closed manifold (manifold_cut.h); then the decoder's own
+// TraversalBuilder is run with a Source that answers from the real mesh (Rossignac's CLERS rules:
+// C when the tip vertex is new, else L/R/E/S by which neighbours were visited), so the encoder
+// knows exactly which decoder corner stands for which mesh corner, and can check every zip.
+#include <coddyac/cooker/connectivity_encoder.h>
+
+#include "connectivity/connectivity_format.h"
+#include "connectivity/edgebreaker_core.h"
+#include "connectivity/manifold_cut.h"
+#include "entropy/range_coder.h"
+
+#include <string>
+
+namespace coddyac::cooker {
+namespace {
+
+using coddyac::connectivity::StreamModels;
+using coddyac::connectivity::TraversalBuilder;
+using connectivity::ClosedMesh;
+
+// Answers the traversal's questions from the closed mesh and writes each answer to the stream.
+class MeshSource {
+ public:
+  MeshSource(const ClosedMesh& mesh, entropy::RangeEncoder& encoder, StreamModels& models)
+      : mesh_(mesh),
+        encoder_(encoder),
+        models_(models),
+        mesh_corner_(size_t(mesh.triangle_count) * 3),
+        triangle_done_(mesh.triangle_count, 0),
+        vertex_done_(mesh.vertex_input.size(), 0) {}
+
+  bool done(uint32_t mesh_triangle) const { return triangle_done_[mesh_triangle] != 0; }
+  void set_next_start(uint32_t mesh_triangle) { next_start_ = mesh_triangle; }
+  // Decoder corner -> mesh corner, complete once every triangle is traversed.
+  const std::vector<uint32_t>& mesh_corner() const { return mesh_corner_; }
+  uint32_t symbol_count(int symbol) const { return counts_[symbol]; }
+  uint32_t vetoes() const { return vetoes_; }
+
+  void start_run(uint32_t t) {
+    triangle_done_[next_start_] = 1;
+    for (uint32_t k = 0; k < 3; ++k) {
+      mesh_corner_[3 * t + k] = 3 * next_start_ + k;
+      vertex_done_[mesh_.corner_vertex[3 * next_start_ + k]] = 1;
+    }
+  }
+
+  bool traverse_from_start(uint32_t t) {
+    const bool go = !triangle_done_[mesh_.opposite[mesh_corner_[3 * t]] / 3];
+    encoder_.encode_bit(models_.traverse_start, go ? 1 : 0);
+    return go;
+  }
+
+  int symbol(uint32_t t, uint32_t gate) {
+    using namespace coddyac::connectivity;
+    const uint32_t tip = mesh_.opposite[mesh_corner_[gate]];
+    mesh_corner_[3 * t] = tip;
+    mesh_corner_[3 * t + 1] = next_corner(tip);
+    mesh_corner_[3 * t + 2] = prev_corner(tip);
+    triangle_done_[tip / 3] = 1;
+    int symbol;
+    const uint32_t v = mesh_.corner_vertex[tip];
+    if (!vertex_done_[v]) {
+      vertex_done_[v] = 1;
+      symbol = kSymbolC;
+    } else {
+      const bool right_done = triangle_done_[mesh_.opposite[next_corner(tip)] / 3] != 0;
+      const bool left_done = triangle_done_[mesh_.opposite[prev_corner(tip)] / 3] != 0;
+      symbol = right_done ? (left_done ? kSymbolE : kSymbolR) : (left_done ? kSymbolL : kSymbolS);
+    }
+    models_.clers.encode(encoder_, symbol);
+    ++counts_[symbol];
+    return symbol;
+  }
+
+  bool skip_left(uint32_t gate) {
+    const bool skip = triangle_done_[mesh_.opposite[mesh_corner_[gate]] / 3] != 0;
+    encoder_.encode_bit(models_.skip_left, skip ? 1 : 0);
+    return skip;
+  }
+
+  bool accept_zip(uint32_t free_zip, uint32_t passive) {
+    const bool right = mesh_.opposite[mesh_corner_[free_zip]] == mesh_corner_[passive];
+    encoder_.encode_bit(models_.zip_veto, right ? 0 : 1);
+    vetoes_ += right ? 0u : 1u;
+    return right;
+  }
+
+ private:
+  const ClosedMesh& mesh_;
+  entropy::RangeEncoder& encoder_;
+  StreamModels& models_;
+  std::vector<uint32_t> mesh_corner_;
+  std::vector<uint8_t> triangle_done_;
+  std::vector<uint8_t> vertex_done_;
+  uint32_t next_start_ = 0;
+  uint32_t counts_[5] = {};
+  uint32_t vetoes_ = 0;
+};
+
+void put_u32(std::vector<uint8_t>& out, uint32_t value) {
+  for (int i = 0; i < 4; ++i) out.push_back(uint8_t(value >> (8 * i)));
+}
+
+Error internal(const std::string& what) {
+  return make_error(ErrorCode::internal, "connectivity encoder: " + what);
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> triangles, uint32_t vertex_count,
+                                                 ConnectivityStats* stats) {
+  using namespace coddyac::connectivity;
+  const ConnectivityLimits limits;
+  if (triangles.size() % 3 != 0) {
+    return make_error(ErrorCode::invalid_argument,
+                      "connectivity encoder: " + std::to_string(triangles.size()) + " indices is not whole triangles");
+  }
+  if (vertex_count > limits.max_vertices || triangles.size() / 3 > limits.max_triangles) {
+    return make_error(ErrorCode::limit_exceeded, "connectivity encoder: mesh beyond ConnectivityLimits");
+  }
+  for (size_t i = 0; i < triangles.size(); ++i) {
+    if (triangles[i] >= vertex_count) {
+      return make_error(ErrorCode::invalid_argument, "connectivity encoder: index " + std::to_string(triangles[i]) +
+                                                         " at " + std::to_string(i) + " is not below the vertex count " +
+                                                         std::to_string(vertex_count));
+    }
+  }
+
+  const ClosedMesh mesh = connectivity::build_closed_mesh(triangles, vertex_count);
+  const uint32_t degenerates = uint32_t(mesh.degenerate.size() / 3);
+  if (uint64_t(mesh.triangle_count) + degenerates > limits.max_triangles ||
+      mesh.vertex_input.size() - mesh.holes > limits.max_vertices) {
+    return make_error(ErrorCode::limit_exceeded, "connectivity encoder: closing holes / cutting exceeds the limits");
+  }
+
+  entropy::RangeEncoder encoder;
+  StreamModels models;
+  MeshSource source(mesh, encoder, models);
+  TraversalBuilder builder(mesh.triangle_count);
+  // Runs start at the first untraversed triangle: real triangles come first in the closed mesh.
+  for (uint32_t t = 0; t < mesh.triangle_count; ++t) {
+    if (source.done(t)) continue;
+    source.set_next_start(t);
+    if (!builder.run(source)) return internal("traversal overran the mesh");
+  }
+  if (builder.triangle_count() != mesh.triangle_count) return internal("traversal missed triangles");
+
+  // Edges the zips could not glue: explicit pairs.
+  const uint32_t corners = 3 * mesh.triangle_count;
+  const std::vector<uint32_t>& mesh_corner = source.mesh_corner();
+  std::vector<uint32_t> decoder_corner(corners);
+  for (uint32_t c = 0; c < corners; ++c) decoder_corner[mesh_corner[c]] = c;
+  std::vector<int32_t>& opposite = builder.opposite();
+  std::vector<uint32_t> pairs;
+  for (uint32_t c = 0; c < corners; ++c) {
+    if (opposite[c] >= 0) continue;
+    const uint32_t d = decoder_corner[mesh.opposite[mesh_corner[c]]];
+    if (d > c) pairs.insert(pairs.end(), {c, d});
+  }
+  models.pair_count.encode(encoder, uint32_t(pairs.size() / 2));
+  const int corner_bits = index_bits(corners);
+  uint32_t previous_first = 0;
+  for (size_t i = 0; i < pairs.size(); i += 2) {
+    models.pair_gap.encode(encoder, pairs[i] - previous_first - (i > 0 ? 1u : 0u));
+    encoder.encode_direct_bits(pairs[i + 1], corner_bits);
+    previous_first = pairs[i];
+    opposite[pairs[i]] = int32_t(pairs[i + 1]);
+    opposite[pairs[i + 1]] = int32_t(pairs[i]);
+  }
+
+  const size_t traversal_bytes = encoder.bytes_so_far();
+
+  // Vertex map, in the decoder's vertex numbering.
+  std::vector<uint32_t> vertex_of_corner;
+  uint32_t vertex_total = 0;
+  if (!number_vertices(opposite, corners, vertex_of_corner, vertex_total) ||
+      vertex_total != mesh.vertex_input.size()) {
+    return internal("decoded corner table differs from the mesh");
+  }
+  std::vector<uint32_t> mesh_vertex(vertex_total, 0xFFFFFFFFu);
+  for (uint32_t c = 0; c < corners; ++c) {
+    uint32_t& v = mesh_vertex[vertex_of_corner[c]];
+    const uint32_t actual = mesh.corner_vertex[mesh_corner[c]];
+    if (v == 0xFFFFFFFFu) v = actual;
+    if (v != actual) return internal("decoded vertex spans two mesh vertices");
+  }
+  std::vector<uint8_t> input_seen(vertex_count, 0);
+  const int input_bits = index_bits(vertex_count);
+  int64_t previous = -1;
+  for (uint32_t v = 0; v < vertex_total; ++v) {
+    const uint32_t input = mesh.vertex_input[mesh_vertex[v]];
+    if (input == connectivity::kHoleVertex) {
+      encoder.encode_bit(models.vertex_special, 1);
+      encoder.encode_bit(models.vertex_dummy, 1);
+    } else if (!input_seen[input]) {
+      input_seen[input] = 1;
+      encoder.encode_bit(models.vertex_special, 0);
+      models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
+      previous = input;
+    } else {
+      encoder.encode_bit(models.vertex_special, 1);
+      encoder.encode_bit(models.vertex_dummy, 0);
+      encoder.encode_direct_bits(input, input_bits);
+    }
+  }
+
+  for (uint32_t i = 0; i < degenerates; ++i) {
+    const uint32_t* d = &mesh.degenerate[size_t(i) * 3];
+    encoder.encode_direct_bits(d[0], input_bits);
+    encoder.encode_direct_bits(d[1] == d[0] ? 1 : 0, 1);
+    if (d[1] != d[0]) encoder.encode_direct_bits(d[1], input_bits);
+    const uint32_t third = d[2] == d[0] ? 0 : d[2] == d[1] ? 1 : 2;
+    encoder.encode_direct_bits(third, 2);
+    if (third == 2) encoder.encode_direct_bits(d[2], input_bits);
+  }
+
+  std::vector<uint8_t> out;
+  out.reserve(kHeaderSize + encoder.bytes_so_far() + 8);
+  out.insert(out.end(), {kMagic[0], kMagic[1], kMagic[2], kVersion});
+  put_u32(out, vertex_count);
+  put_u32(out, mesh.triangle_count);
+  put_u32(out, degenerates);
+  const std::vector<uint8_t> payload = encoder.finish();
+  out.insert(out.end(), payload.begin(), payload.end());
+
+  if (stats) {
+    *stats = ConnectivityStats{};
+    stats->components = uint32_t(builder.run_starts().size());
+    stats->handles = uint32_t(pairs.size() / 2);
+    stats->holes = mesh.holes;
+    stats->cut_vertices = mesh.cut_vertices;
+    std::vector<uint8_t> used(vertex_count, 0);
+    for (uint32_t input : mesh.vertex_input) {
+      if (input != connectivity::kHoleVertex) used[input] = 1;
+    }
+    for (uint32_t input : mesh.degenerate) used[input] = 1;
+    for (uint32_t i = 0; i < vertex_count; ++i) stats->isolated_vertices += used[i] ? 0u : 1u;
+    const int order[5] = {kSymbolC, kSymbolL, kSymbolE, kSymbolR, kSymbolS};
+    for (int i = 0; i < 5; ++i) stats->clers_counts[i] = source.symbol_count(order[i]);
+    stats->bytes = out.size();
+    stats->traversal_bytes = traversal_bytes;
+    stats->vertex_map_bytes = payload.size() - traversal_bytes;
+    stats->zip_vetoes = source.vetoes();
+    stats->explicit_gluings = uint32_t(pairs.size() / 2);
+    const size_t input_triangles = triangles.size() / 3;
+    stats->bits_per_triangle = input_triangles ? double(out.size()) * 8.0 / double(input_triangles) : 0.0;
+  }
+  return out;
+}
+
+}  // namespace coddyac::cooker

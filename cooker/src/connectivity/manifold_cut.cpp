@@ -1,0 +1,172 @@
+#include "connectivity/manifold_cut.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace coddyac::cooker::connectivity {
+namespace {
+
+constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+uint32_t next_corner(uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; }
+uint32_t prev_corner(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
+
+uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+void unite(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
+  a = find_root(parent, a);
+  b = find_root(parent, b);
+  if (a != b) parent[std::max(a, b)] = std::min(a, b);
+}
+
+// Pairs each half-edge a->b with one b->a (first with first in corner order). Half-edges are
+// bucketed by their smaller vertex (counting sort), then ordered inside the small buckets.
+void pair_half_edges(const std::vector<uint32_t>& vertex, uint32_t vertex_count, std::vector<uint32_t>& opposite) {
+  const uint32_t corners = uint32_t(vertex.size());
+  std::vector<uint32_t> bucket_start(size_t(vertex_count) + 1, 0);
+  for (uint32_t c = 0; c < corners; ++c) {
+    ++bucket_start[std::min(vertex[next_corner(c)], vertex[prev_corner(c)]) + 1];
+  }
+  std::partial_sum(bucket_start.begin(), bucket_start.end(), bucket_start.begin());
+  std::vector<uint32_t> cursor(bucket_start.begin(), bucket_start.end() - 1);
+  std::vector<uint32_t> sorted(corners);
+  for (uint32_t c = 0; c < corners; ++c) {
+    sorted[cursor[std::min(vertex[next_corner(c)], vertex[prev_corner(c)])]++] = c;
+  }
+  // Within a bucket: by other end, forward (from the smaller vertex) first, then corner order.
+  auto key = [&](uint32_t c) {
+    const uint32_t a = vertex[next_corner(c)];
+    const uint32_t b = vertex[prev_corner(c)];
+    return (uint64_t(std::max(a, b)) << 1 | uint64_t(a > b ? 1 : 0)) << 32 | c;
+  };
+  std::vector<uint64_t> keys;
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    const uint32_t begin = bucket_start[v];
+    const uint32_t end = bucket_start[v + 1];
+    if (end - begin < 2) continue;
+    keys.clear();
+    for (uint32_t i = begin; i < end; ++i) keys.push_back(key(sorted[i]));
+    std::sort(keys.begin(), keys.end());
+    size_t i = 0;
+    while (i < keys.size()) {
+      const uint64_t other = keys[i] >> 33;
+      size_t forward_end = i;
+      while (forward_end < keys.size() && keys[forward_end] >> 33 == other && !((keys[forward_end] >> 32) & 1)) {
+        ++forward_end;
+      }
+      size_t group_end = forward_end;
+      while (group_end < keys.size() && keys[group_end] >> 33 == other) ++group_end;
+      const size_t matched = std::min(forward_end - i, group_end - forward_end);
+      for (size_t k = 0; k < matched; ++k) {
+        const uint32_t c = uint32_t(keys[i + k]);
+        const uint32_t d = uint32_t(keys[forward_end + k]);
+        opposite[c] = d;
+        opposite[d] = c;
+      }
+      i = group_end;
+    }
+  }
+}
+
+}  // namespace
+
+ClosedMesh build_closed_mesh(std::span<const uint32_t> triangles, uint32_t vertex_count) {
+  ClosedMesh mesh;
+  std::vector<uint32_t> input_of_corner;
+  input_of_corner.reserve(triangles.size());
+  for (size_t i = 0; i + 2 < triangles.size(); i += 3) {
+    const uint32_t a = triangles[i], b = triangles[i + 1], c = triangles[i + 2];
+    std::vector<uint32_t>& target = (a == b || b == c || a == c) ? mesh.degenerate : input_of_corner;
+    target.insert(target.end(), {a, b, c});
+  }
+  const uint32_t real_corners = uint32_t(input_of_corner.size());
+  mesh.real_triangle_count = real_corners / 3;
+
+  std::vector<uint32_t> opposite(real_corners, kNone);
+  pair_half_edges(input_of_corner, vertex_count, opposite);
+
+  // Manifold vertices: corners of one input vertex linked across paired edges.
+  std::vector<uint32_t> parent(real_corners);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (uint32_t c = 0; c < real_corners; ++c) {
+    const uint32_t d = opposite[c];
+    if (d == kNone || d < c) continue;
+    unite(parent, next_corner(c), prev_corner(d));
+    unite(parent, prev_corner(c), next_corner(d));
+  }
+  std::vector<uint32_t> manifold_of_root(real_corners, kNone);
+  mesh.corner_vertex.resize(real_corners);
+  std::vector<uint8_t> input_used(vertex_count, 0);
+  uint32_t distinct_inputs = 0;
+  for (uint32_t c = 0; c < real_corners; ++c) {
+    const uint32_t root = find_root(parent, c);
+    if (manifold_of_root[root] == kNone) {
+      manifold_of_root[root] = uint32_t(mesh.vertex_input.size());
+      mesh.vertex_input.push_back(input_of_corner[c]);
+      if (!input_used[input_of_corner[c]]) {
+        input_used[input_of_corner[c]] = 1;
+        ++distinct_inputs;
+      }
+    }
+    mesh.corner_vertex[c] = manifold_of_root[root];
+  }
+  mesh.cut_vertices = uint32_t(mesh.vertex_input.size()) - distinct_inputs;
+
+  // Boundary loops: each boundary manifold vertex starts exactly one free half-edge.
+  std::vector<uint32_t> free_leaving(mesh.vertex_input.size(), kNone);
+  uint32_t free_count = 0;
+  for (uint32_t c = 0; c < real_corners; ++c) {
+    if (opposite[c] == kNone) {
+      free_leaving[mesh.corner_vertex[next_corner(c)]] = c;
+      ++free_count;
+    }
+  }
+  mesh.triangle_count = mesh.real_triangle_count;
+  mesh.corner_vertex.reserve(size_t(real_corners) + size_t(free_count) * 3);
+  opposite.reserve(size_t(real_corners) + size_t(free_count) * 3);
+  std::vector<uint8_t> in_loop(real_corners, 0);
+  std::vector<uint32_t> loop;
+  for (uint32_t start = 0; start < real_corners; ++start) {
+    if (opposite[start] != kNone || in_loop[start]) continue;
+    loop.clear();
+    uint32_t e = start;
+    do {
+      in_loop[e] = 1;
+      loop.push_back(e);
+      e = free_leaving[mesh.corner_vertex[prev_corner(e)]];
+    } while (e != start);
+    // Fan of the loop's edges a_i -> b_i around dummy d: triangle (b_i, a_i, d).
+    const uint32_t dummy = uint32_t(mesh.vertex_input.size());
+    mesh.vertex_input.push_back(kHoleVertex);
+    ++mesh.holes;
+    const uint32_t first_triangle = mesh.triangle_count;
+    const uint32_t k = uint32_t(loop.size());
+    for (uint32_t i = 0; i < k; ++i) {
+      const uint32_t edge = loop[i];
+      const uint32_t t = mesh.triangle_count++;
+      mesh.corner_vertex.push_back(mesh.corner_vertex[prev_corner(edge)]);
+      mesh.corner_vertex.push_back(mesh.corner_vertex[next_corner(edge)]);
+      mesh.corner_vertex.push_back(dummy);
+      const uint32_t next_t = first_triangle + (i + 1) % k;
+      opposite.push_back(kNone);  // corner 0: set by the previous fan triangle
+      opposite.push_back(3 * next_t);
+      opposite.push_back(edge);
+      opposite[edge] = 3 * t + 2;
+    }
+    for (uint32_t i = 0; i < k; ++i) {
+      const uint32_t t = first_triangle + i;
+      const uint32_t next_t = first_triangle + (i + 1) % k;
+      opposite[3 * next_t] = 3 * t + 1;
+    }
+  }
+  mesh.opposite = std::move(opposite);
+  return mesh;
+}
+
+}  // namespace coddyac::cooker::connectivity

@@ -1,0 +1,1 @@
+coddyac_runtime_library(coddyac_connectivity_decoder SOURCES connectivity_decoder.cpp DEPS coddyac_entropy)

@@ -1,0 +1,277 @@
+// Connectivity decoder: Edgebreaker (CLERS) bitstream to triangles in traversal order.
+//
+// Stream layout (version 1)
+// -------------------------
+//   bytes 0..2   magic "EBK"
+//   byte  3      version (1)
+//   bytes 4..7   input vertex count n            (little-endian u32)
+//   bytes 8..11  traversal triangle count T      (real triangles + hole fan triangles)
+//   bytes 12..15 degenerate triangle count D     (triangles with a repeated index, kept aside)
+//   bytes 16..   one range-coded payload (entropy/range_coder.h), in this order:
+//     1. runs, until T triangles exist. Each run: its start triangle, one bit "traverse"
+//        (StreamModels::traverse_start), then the Edgebreaker traversal as the decisions of
+//        TraversalBuilder (edgebreaker_core.h) in the order it asks for them: a CLERS symbol per
+//        triangle (context: the two previous symbols), a veto bit per proposed zip, a skip bit per
+//        S left gate taken from the stack.
+//     2. explicit gluings of the edges still free after the traversal (handles the zips could not
+//        find): count P, then P pairs (first corner as gap from the previous first corner + 1,
+//        second corner in index_bits(3T) direct bits).
+//     3. the vertex map, one entry per vertex of the glued corner table (vertices numbered by
+//        smallest corner): bit "special"; not special: the first copy of an input vertex, coded
+//        as its index minus (previous first copy + 1); special: bit "dummy" (the vertex that
+//        closes a hole: the encoder fans every boundary loop to one dummy vertex; its triangles
+//        are dropped here), else a cut copy of an already-seen input vertex (index_bits(n) direct
+//        bits).
+//     4. D degenerate triangles: first index (index_bits(n) direct bits), one direct bit "second
+//        equals first" (else its index), two direct bits for the third (0: equals first, 1: equals
+//        second, 2: own index follows).
+// Output: the real triangles in traversal order (a triangle whose neighbours all come later is
+// held back until one of them is out, so every triangle but a component's first shares an edge
+// with an earlier one), then the degenerate triangles; vertices numbered by first appearance;
+// input vertices used by no triangle last, in increasing order.
+#include "connectivity/connectivity_format.h"
+#include "connectivity/edgebreaker_core.h"
+#include "entropy/range_coder.h"
+
+#include <coddyac/connectivity.h>
+
+#include <string>
+
+namespace coddyac {
+namespace {
+
+using connectivity::StreamModels;
+using connectivity::TraversalBuilder;
+
+uint32_t read_u32(std::span<const uint8_t> bytes, size_t offset) {
+  return uint32_t(bytes[offset]) | uint32_t(bytes[offset + 1]) << 8 | uint32_t(bytes[offset + 2]) << 16 |
+         uint32_t(bytes[offset + 3]) << 24;
+}
+
+// The decisions of the traversal, read from the stream.
+struct StreamSource {
+  entropy::RangeDecoder& decoder;
+  StreamModels& models;
+
+  void start_run(uint32_t) {}
+  bool traverse_from_start(uint32_t) { return decoder.decode_bit(models.traverse_start) != 0; }
+  int symbol(uint32_t, uint32_t) { return models.clers.decode(decoder); }
+  bool skip_left(uint32_t) { return decoder.decode_bit(models.skip_left) != 0; }
+  bool accept_zip(uint32_t, uint32_t) { return decoder.decode_bit(models.zip_veto) == 0; }
+};
+
+Error corrupt(const std::string& what) { return make_error(ErrorCode::corrupt, "connectivity: " + what); }
+
+constexpr uint32_t kUnset = 0xFFFFFFFFu;
+constexpr uint32_t kDummyVertex = 0xFFFFFFFEu;
+
+}  // namespace
+
+Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, const ConnectivityLimits& limits) {
+  using namespace connectivity;
+  if (bytes.size() < kHeaderSize) {
+    return make_error(ErrorCode::truncated, "connectivity: " + std::to_string(bytes.size()) +
+                                                " bytes, the header alone needs " + std::to_string(kHeaderSize));
+  }
+  if (bytes[0] != kMagic[0] || bytes[1] != kMagic[1] || bytes[2] != kMagic[2]) return corrupt("bad magic");
+  if (bytes[3] != kVersion) {
+    return make_error(ErrorCode::unsupported, "connectivity: stream version " + std::to_string(bytes[3]));
+  }
+  const uint32_t input_vertices = read_u32(bytes, 4);
+  const uint32_t triangles = read_u32(bytes, 8);
+  const uint32_t degenerates = read_u32(bytes, 12);
+  const std::span<const uint8_t> payload = bytes.subspan(kHeaderSize);
+  const uint64_t payload_bytes = payload.size() + 8;
+
+  if (input_vertices > limits.max_vertices) {
+    return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(input_vertices) +
+                                                     " vertices, limit " + std::to_string(limits.max_vertices));
+  }
+  if (uint64_t(triangles) + degenerates > limits.max_triangles) {
+    return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(uint64_t(triangles) + degenerates) +
+                                                     " triangles, limit " + std::to_string(limits.max_triangles));
+  }
+  if (uint64_t(triangles) > payload_bytes * kMaxTrianglesPerByte || uint64_t(degenerates) > payload_bytes * 4) {
+    return make_error(ErrorCode::truncated, "connectivity: " + std::to_string(payload.size()) +
+                                                " payload bytes cannot hold the declared triangle counts");
+  }
+  if (triangles > 0 && input_vertices < 3) return corrupt("triangles over fewer than 3 vertices");
+  if (degenerates > 0 && input_vertices == 0) return corrupt("degenerate triangles without vertices");
+
+  entropy::RangeDecoder decoder(payload);
+  StreamModels models;
+
+  // 1. The traversal.
+  TraversalBuilder builder(triangles);
+  StreamSource source{decoder, models};
+  while (builder.triangle_count() < triangles) {
+    if (!builder.run(source) || decoder.failed()) return corrupt("traversal needs more triangles than declared");
+  }
+  if (decoder.failed()) return corrupt("traversal symbols run past the end of the data");
+  std::vector<int32_t>& opposite = builder.opposite();
+  const uint32_t corners = 3 * triangles;
+
+  // 2. Explicit gluings.
+  uint32_t free_corners = 0;
+  for (uint32_t c = 0; c < corners; ++c) free_corners += opposite[c] < 0 ? 1u : 0u;
+  const uint32_t pairs = models.pair_count.decode(decoder);
+  if (decoder.failed() || pairs > free_corners / 2) return corrupt("bad count of explicit edge gluings");
+  const int corner_bits = index_bits(corners);
+  uint64_t first = 0;
+  for (uint32_t i = 0; i < pairs; ++i) {
+    first += models.pair_gap.decode(decoder) + (i > 0 ? 1u : 0u);
+    const uint32_t second = decoder.decode_direct_bits(corner_bits);
+    if (decoder.failed() || first >= corners || second >= corners || first == second || opposite[first] >= 0 ||
+        opposite[second] >= 0) {
+      return corrupt("explicit gluing " + std::to_string(i) + " is invalid");
+    }
+    opposite[first] = int32_t(second);
+    opposite[second] = int32_t(first);
+  }
+
+  std::vector<uint32_t> vertex_of_corner;
+  uint32_t vertex_count = 0;
+  if (!number_vertices(opposite, corners, vertex_of_corner, vertex_count)) {
+    return corrupt("edges left unglued after the traversal");
+  }
+
+  // 3. Vertex map.
+  std::vector<uint8_t> input_seen(input_vertices, 0);
+  std::vector<uint32_t> vertex_input(vertex_count);
+  const int input_bits = index_bits(input_vertices);
+  int64_t previous = -1;
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    if (!decoder.decode_bit(models.vertex_special)) {
+      const int64_t index = previous + 1 + models.vertex_step.decode(decoder);
+      if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
+        return corrupt("vertex map entry " + std::to_string(v) + " is not a new input vertex");
+      }
+      input_seen[size_t(index)] = 1;
+      vertex_input[v] = uint32_t(index);
+      previous = index;
+    } else if (decoder.decode_bit(models.vertex_dummy)) {
+      vertex_input[v] = kDummyVertex;
+    } else {
+      const uint32_t index = decoder.decode_direct_bits(input_bits);
+      if (index >= input_vertices || !input_seen[index]) {
+        return corrupt("vertex map entry " + std::to_string(v) + " copies an unseen input vertex");
+      }
+      vertex_input[v] = index;
+    }
+    if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
+  }
+
+  // 4. Degenerate triangles.
+  std::vector<uint32_t> degenerate(size_t(degenerates) * 3);
+  for (uint32_t i = 0; i < degenerates; ++i) {
+    uint32_t* d = &degenerate[size_t(i) * 3];
+    d[0] = decoder.decode_direct_bits(input_bits);
+    d[1] = decoder.decode_direct_bits(1) ? d[0] : decoder.decode_direct_bits(input_bits);
+    const uint32_t third = decoder.decode_direct_bits(2);
+    d[2] = third == 0 ? d[0] : third == 1 ? d[1] : decoder.decode_direct_bits(input_bits);
+    if (third == 3 || d[0] >= input_vertices || d[1] >= input_vertices || d[2] >= input_vertices) {
+      return corrupt("degenerate triangle " + std::to_string(i) + " is invalid");
+    }
+    if (decoder.failed()) return corrupt("degenerate triangles run past the end of the data");
+  }
+
+  // Output order: real triangles in traversal order, each held back until it can share an edge
+  // with one already out (only triangles entered from a hole's fan ever wait).
+  enum : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
+  std::vector<uint8_t> state(triangles, kPending);
+  uint32_t real_triangles = 0;
+  for (uint32_t t = 0; t < triangles; ++t) {
+    const uint32_t* v = &vertex_of_corner[size_t(t) * 3];
+    if (vertex_input[v[0]] == kDummyVertex || vertex_input[v[1]] == kDummyVertex || vertex_input[v[2]] == kDummyVertex) {
+      state[t] = kHoleFan;
+    } else {
+      ++real_triangles;
+    }
+  }
+  std::vector<uint32_t> order;
+  order.reserve(real_triangles);
+  std::vector<uint32_t> release;
+  auto put_out = [&](uint32_t t) {
+    state[t] = kOut;
+    order.push_back(t);
+    release.push_back(t);
+    while (!release.empty()) {
+      const uint32_t x = release.back();
+      release.pop_back();
+      for (uint32_t k = 0; k < 3; ++k) {
+        const uint32_t u = uint32_t(opposite[3 * x + k]) / 3;
+        if (state[u] == kWaiting) {
+          state[u] = kOut;
+          order.push_back(u);
+          release.push_back(u);
+        }
+      }
+    }
+  };
+  const std::vector<uint32_t>& runs = builder.run_starts();
+  for (size_t r = 0; r < runs.size(); ++r) {
+    const uint32_t begin = runs[r];
+    const uint32_t end = r + 1 < runs.size() ? runs[r + 1] : triangles;
+    bool started = false;
+    for (uint32_t t = begin; t < end; ++t) {
+      if (state[t] != kPending) continue;
+      bool ready = !started;
+      for (uint32_t k = 0; k < 3 && !ready; ++k) ready = state[uint32_t(opposite[3 * t + k]) / 3] == kOut;
+      if (ready) {
+        put_out(t);
+        started = true;
+      } else {
+        state[t] = kWaiting;
+      }
+    }
+    for (uint32_t t = begin; t < end; ++t) {
+      if (state[t] == kWaiting) put_out(t);
+    }
+  }
+
+  DecodedConnectivity out;
+  out.input_vertex_count = input_vertices;
+  out.triangles.reserve((size_t(real_triangles) + degenerates) * 3);
+  std::vector<uint32_t> decoded_of_vertex(vertex_count, kUnset);
+  auto decoded_id = [&](uint32_t v) {
+    if (decoded_of_vertex[v] == kUnset) {
+      decoded_of_vertex[v] = uint32_t(out.input_vertex.size());
+      out.input_vertex.push_back(vertex_input[v]);
+    }
+    return decoded_of_vertex[v];
+  };
+  for (uint32_t t : order) {
+    const uint32_t* v = &vertex_of_corner[size_t(t) * 3];
+    out.triangles.push_back(decoded_id(v[1]));
+    out.triangles.push_back(decoded_id(v[2]));
+    out.triangles.push_back(decoded_id(v[0]));
+  }
+  // Vertices of the corner table seen only in hole fans (corrupt input only) still get an id.
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    if (vertex_input[v] != kDummyVertex) decoded_id(v);
+  }
+
+  // Degenerate triangles use the first decoded copy of each input vertex.
+  std::vector<uint32_t> decoded_of_input(input_vertices, kUnset);
+  for (uint32_t d = 0; d < out.input_vertex.size(); ++d) {
+    if (decoded_of_input[out.input_vertex[d]] == kUnset) decoded_of_input[out.input_vertex[d]] = d;
+  }
+  auto decoded_of = [&](uint32_t input) {
+    if (decoded_of_input[input] == kUnset) {
+      decoded_of_input[input] = uint32_t(out.input_vertex.size());
+      out.input_vertex.push_back(input);
+    }
+    return decoded_of_input[input];
+  };
+  for (uint32_t index : degenerate) out.triangles.push_back(decoded_of(index));
+  for (uint32_t i = 0; i < input_vertices; ++i) {
+    if (decoded_of_input[i] == kUnset) decoded_of(i);
+  }
+  if (out.input_vertex.size() > limits.max_vertices) {
+    return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(out.input_vertex.size()) +
+                                                     " decoded vertices, limit " + std::to_string(limits.max_vertices));
+  }
+  return out;
+}
+
+}  // namespace coddyac

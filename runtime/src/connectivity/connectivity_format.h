@@ -1,0 +1,75 @@
+// Constants and adaptive models of the connectivity bitstream, shared by encoder and decoder so
+// that both use exactly the same contexts. The stream layout is described at the top of
+// connectivity_decoder.cpp.
+#pragma once
+
+#include "connectivity/edgebreaker_core.h"
+#include "entropy/range_coder.h"
+
+#include <bit>
+#include <cstdint>
+
+namespace coddyac::connectivity {
+
+constexpr uint8_t kMagic[3] = {'E', 'B', 'K'};
+constexpr uint8_t kVersion = 1;
+constexpr size_t kHeaderSize = 16;
+
+// Every triangle costs at least one adaptive binary decision, which costs at least
+// -log2(1 - 48/65536) > 1/1000 bits; a stream of n payload bytes therefore holds fewer than
+// (n + 8) * 8000 triangles. Checked before allocating.
+constexpr uint64_t kMaxTrianglesPerByte = 8000;
+
+// Width of a direct-coded index below `count` (0 for count <= 1).
+inline int index_bits(uint64_t count) { return count <= 1 ? 0 : int(std::bit_width(count - 1)); }
+
+// CLERS symbols in the context of the two previous symbols, as a binary decision chain
+// C? then R? then L? then E? (else S): the common symbols cost one or two decisions.
+class ClersModel {
+ public:
+  void encode(entropy::RangeEncoder& encoder, int symbol) {
+    entropy::BitModel* m = models_[context_];
+    encoder.encode_bit(m[0], symbol != kSymbolC);
+    if (symbol != kSymbolC) {
+      encoder.encode_bit(m[1], symbol != kSymbolR);
+      if (symbol != kSymbolR) {
+        encoder.encode_bit(m[2], symbol != kSymbolL);
+        if (symbol != kSymbolL) encoder.encode_bit(m[3], symbol != kSymbolE);
+      }
+    }
+    context_ = (context_ % 5) * 5 + uint32_t(symbol);
+  }
+
+  int decode(entropy::RangeDecoder& decoder) {
+    entropy::BitModel* m = models_[context_];
+    int symbol = kSymbolC;
+    if (decoder.decode_bit(m[0])) {
+      symbol = kSymbolR;
+      if (decoder.decode_bit(m[1])) {
+        symbol = kSymbolL;
+        if (decoder.decode_bit(m[2])) symbol = decoder.decode_bit(m[3]) ? kSymbolS : kSymbolE;
+      }
+    }
+    context_ = (context_ % 5) * 5 + uint32_t(symbol);
+    return symbol;
+  }
+
+ private:
+  uint32_t context_ = 0;
+  entropy::BitModel models_[25][4];
+};
+
+// All models of one stream, in one place so that encoder and decoder cannot drift apart.
+struct StreamModels {
+  ClersModel clers;
+  entropy::BitModel traverse_start;  // a run goes on past its start triangle
+  entropy::BitModel skip_left;       // an S left gate whose triangle was reached another way
+  entropy::BitModel zip_veto;        // a proposed zip is wrong (meshes with handles)
+  entropy::UnsignedModel pair_count;
+  entropy::UnsignedModel pair_gap;
+  entropy::BitModel vertex_special;  // vertex map entry is not the first copy of an input vertex
+  entropy::BitModel vertex_dummy;    // ... and is a hole's dummy vertex (else a cut copy)
+  entropy::IntegerModel vertex_step;  // first copy: input index minus (previous first copy + 1)
+};
+
+}  // namespace coddyac::connectivity
