@@ -323,3 +323,75 @@ TEST_F(GpuTest, MemoryIsReportedAndReleasedAfterFramesInFlight) {
 
 }  // namespace
 }  // namespace coddyac
+
+namespace coddyac {
+namespace {
+
+// The Player ties the streamer and the GPU: instances at different times (one of them blending
+// across a segment boundary) show exactly their reference frames once their segments arrived;
+// before that they report no frame; a seek far away releases the old GPU segments.
+TEST_F(GpuTest, PlayerShowsEachInstanceAtItsTime) {
+  const SyntheticAsset asset = multi_segment_asset();
+  auto topology = std::make_shared<const Topology>(asset.topology);
+  auto source = std::make_shared<const test::MemorySegmentSource>(asset.layout, asset.segments);
+  vk::PlayerOptions options;
+  options.gpu_window_seconds = 0.0;
+  options.streamer.prefetch_seconds = 0.1;
+  Result<std::unique_ptr<vk::Player>> created = vk::Player::create(gpu().context(), topology, source, options);
+  ASSERT_TRUE(created.ok()) << created.error().describe();
+  vk::Player& player = *created.value();
+
+  const PlaybackPosition positions[] = {{0, 0.5 / 30, 1.0f, false}, {0, 4.5 / 30, 1.0f, false}, {1, 0.0, 1.0f, true},
+                                        {0, 13.25 / 30, -1.0f, true}};
+  std::vector<vk::InstanceId> ids;
+  for (const PlaybackPosition& p : positions) {
+    Result<vk::InstanceId> id = player.add_instance(p);
+    ASSERT_TRUE(id.ok());
+    ids.push_back(id.value());
+  }
+  EXPECT_FALSE(player.add_instance({9, 0.0, 1.0f, true}).ok()) << "unknown clip";
+
+  // Nothing decoded yet: recording shows nothing (and must not fail validation).
+  ASSERT_TRUE(gpu().submit_and_wait([&](VkCommandBuffer cmd) { player.record(cmd); }).ok());
+  for (vk::InstanceId id : ids) EXPECT_FALSE(player.has_frame(id));
+  EXPECT_EQ(player.stats().frames_shown, 0u);
+
+  ASSERT_TRUE(player.update().ok());
+  ASSERT_TRUE(player.streamer().wait_idle(10.0));
+  ASSERT_TRUE(player.update().ok());
+  ASSERT_TRUE(gpu().submit_and_wait([&](VkCommandBuffer cmd) { player.record(cmd); }).ok());
+  const vk::Player::Stats stats = player.stats();
+  EXPECT_EQ(stats.frames_shown, std::size(positions));
+  EXPECT_EQ(stats.frames_partial, 0u);
+
+  const Topology& topo = asset.topology;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_TRUE(player.has_frame(ids[i]));
+    Result<FrameSample> sample = sample_clip(asset.layout, positions[i].clip, positions[i].time_seconds, positions[i].loop);
+    ASSERT_TRUE(sample.ok());
+    const std::vector<double> expected = reference_at(asset, sample.value());
+    const std::vector<float> vertices = download<float>(player.vertex_buffer(ids[i]), size_t(topo.render_vertex_count()) * 6);
+    double error = 0.0;
+    for (uint32_t r = 0; r < topo.render_vertex_count(); ++r)
+      for (int a = 0; a < 3; ++a) error = std::max(error, std::fabs(vertices[6 * r + a] - expected[3 * topo.render_to_vertex[r] + a]));
+    EXPECT_LE(error, 1e-5 * asset.size) << "instance " << i;
+  }
+
+  // Everyone seeks to clip 2: the clip 0/1 segments leave the GPU after the frames in flight.
+  for (vk::InstanceId id : ids) ASSERT_TRUE(player.set_position(id, {2, 0.0, 1.0f, true}).ok());
+  player.remove_instance(ids.back());
+  EXPECT_EQ(player.vertex_buffer(ids.back()), VkBuffer(VK_NULL_HANDLE));
+  for (int frame = 0; frame < 4; ++frame) {
+    ASSERT_TRUE(player.update().ok());
+    ASSERT_TRUE(player.streamer().wait_idle(10.0));
+    player.advance(1.0 / 30);
+    ASSERT_TRUE(gpu().submit_and_wait([&](VkCommandBuffer cmd) { player.record(cmd); }).ok());
+  }
+  EXPECT_EQ(player.gpu_asset().memory().pending_release_bytes, 0u);
+  for (uint32_t s = 0; s < 4; ++s) EXPECT_FALSE(player.gpu_asset().is_resident(s)) << "segment " << s;
+  EXPECT_TRUE(player.gpu_asset().is_resident(4));
+  EXPECT_GT(player.stats().segments_released, 0u);
+}
+
+}  // namespace
+}  // namespace coddyac

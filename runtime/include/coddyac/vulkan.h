@@ -180,7 +180,10 @@ class Player {
     uint64_t frames_shown = 0;       // instance-frames recorded with the requested time
     uint64_t frames_stale = 0;       // instance-frames whose segments were not ready: the
                                      // instance kept its last shown frame (or nothing yet)
+    uint64_t frames_partial = 0;     // instance-frames drawn without their blend partner (its
+                                     // segment was not ready): the earlier frame was shown
     uint64_t segments_uploaded = 0;
+    uint64_t segments_released = 0;
     Streamer::Stats streamer;
     GpuMemoryStats gpu;
   };
@@ -189,7 +192,7 @@ class Player {
   static Result<std::unique_ptr<Player>> create(const DeviceContext& context, std::shared_ptr<const Topology> topology,
                                                 std::shared_ptr<const SegmentSource> source,
                                                 const PlayerOptions& options = {});
-  // Convenience: an Asset through AssetSegmentSource.
+  // Convenience: an Asset through AssetSegmentSource (decodes the topology; links coddyac_asset).
   static Result<std::unique_ptr<Player>> open(const DeviceContext& context, Asset asset,
                                               const PlayerOptions& options = {});
   ~Player();  // the device must be idle for this player's resources
