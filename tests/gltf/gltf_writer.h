@@ -82,6 +82,7 @@ class GltfWriter {
   }
 
   std::vector<uint8_t>& bin() { return bin_; }
+  const std::vector<uint8_t>& bin() const { return bin_; }
   std::vector<std::string>& accessors() { return accessors_; }
 
   // The .gltf text: `rest` is the JSON members after the buffer tables, e.g. "\"nodes\":[...]".

@@ -39,7 +39,7 @@ inline constexpr uint64_t kMaxAccessorElements = uint64_t(1) << 26;
 Result<AccessorValues> read_accessor(const tinygltf::Model& model, int index, int type, ComponentRule rule,
                                      const std::string& what);
 
-// Reads `byte_length` bytes at `byte_offset` of bufferView `index` after checking the range.
+// The bytes of bufferView `index` (images), after checking that it lies inside its buffer.
 Result<std::vector<uint8_t>> read_buffer_view_bytes(const tinygltf::Model& model, int index, const std::string& what);
 
 }  // namespace coddyac::cooker::gltf_detail
