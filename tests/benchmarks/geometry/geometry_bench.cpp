@@ -141,8 +141,9 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
     }
     auto plan = geometry::build_vertex_prediction(connectivity);
     std::vector<float> out(size_t(seq.vertex_count) * 3);
+    // Full decode = entropy decoding + reconstruction of every frame; both also shown apart.
     const int reps = 5;
-    double best = 1e30;
+    double best_decode = 1e30, best_reconstruct = 1e30;
     for (int r = 0; r < reps; ++r) {
       auto t0 = std::chrono::steady_clock::now();
       auto decoded = decode_geometry(encoded->bytes, *plan);
@@ -150,14 +151,18 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
         std::printf("  decode failed: %s\n", decoded.error().describe().c_str());
         return;
       }
+      best_decode = std::min(best_decode, seconds_since(t0));
+      auto t1 = std::chrono::steady_clock::now();
       for (uint32_t f = 0; f < seq.frame_count; ++f) decoded->reconstruct_frame(f, out);
-      best = std::min(best, seconds_since(t0));
+      best_reconstruct = std::min(best_reconstruct, seconds_since(t1));
     }
+    const double best = best_decode + best_reconstruct;
     const double bits = 8.0 * double(encoded->bytes.size());
-    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %9zu  %9.3f  %10.3f  %6.3f  %8.3f  %10.2f\n", target,
+    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %9zu  %9.3f  %10.3f  %6.3f  %8.3f  %10.2f (%.2f + %.2f)\n", target,
                 encoded->params.basis_count, encoded->params.coefficient_step, encoded->params.basis_step,
                 encoded->bytes.size(), bits / vertex_frames, (bits + connectivity_bits) / vertex_frames,
-                encoded->kg_error_percent, encode_s, best * 1e9 / vertex_frames);
+                encoded->kg_error_percent, encode_s, best * 1e9 / vertex_frames,
+                best_decode * 1e9 / vertex_frames, best_reconstruct * 1e9 / vertex_frames);
     std::fflush(stdout);
   }
 }
