@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace coddyac::cooker {
@@ -278,6 +280,52 @@ TEST(GltfBadInput, BrokenAnimations) {
   test::write_bytes(dir.file("data.bin"), bin);
   test::write_text(dir.file("test.gltf"), file.json());
   expect_error(dir.file("test.gltf"), {"keyframe time 1", "decreases"});
+}
+
+TEST(GltfBadInput, HugeBakedOutputIsALimitNotAnAllocation) {
+  // Property: a keyframe time of 1e9 s would need billions of frames: refused by
+  // max_position_bytes before anything is allocated.
+  TempDir dir;
+  ValidFile file;
+  std::vector<uint8_t> bin = file.writer.bin();
+  const float far = 1e9f;
+  std::memcpy(bin.data() + 48, &far, 4);  // the last keyframe time
+  test::write_bytes(dir.file("data.bin"), bin);
+  test::write_text(dir.file("test.gltf"), file.json());
+  expect_error(dir.file("test.gltf"), {"limit exceeded", "max_position_bytes"});
+}
+
+TEST(GltfBadInput, ByteChangesAnywhereInAGlbNeverBreakTheContract) {
+  // Property: for 500 deterministic single-byte changes of a valid GLB, the import
+  // either fails with a message or gives a consistent result (sizes as documented, indices in
+  // range, finite positions); it never crashes (this also runs under the sanitizers).
+  ValidFile file;
+  file.rest = replaced(file.rest, "\"indices\":1}", "\"indices\":1,\"mode\":4}");
+  const std::vector<uint8_t> glb = file.writer.glb(file.rest);
+  TempDir dir;
+  uint32_t state = 12345;
+  auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  size_t imported = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    std::vector<uint8_t> bytes = glb;
+    const size_t at = next() % bytes.size();
+    const uint8_t values[] = {uint8_t(next() >> 24), '9', '-', '"', '}', '0', 0xFF};
+    bytes[at] = values[next() % 7];
+    test::write_bytes(dir.file("mutated.glb"), bytes);
+    auto result = import_gltf(dir.file("mutated.glb"));
+    if (!result.ok()) {
+      EXPECT_FALSE(result.error().message.empty());
+      continue;
+    }
+    ++imported;
+    const SourceAnimation& a = result.value();
+    ASSERT_EQ(a.positions.size(), size_t(a.total_frames()) * a.vertex_count * 3) << "byte " << at;
+    ASSERT_EQ(a.triangles.size() % 3, 0u);
+    for (uint32_t index : a.triangles) ASSERT_LT(index, a.vertex_count) << "byte " << at;
+    for (float v : a.positions) ASSERT_TRUE(std::isfinite(v)) << "byte " << at;
+    ASSERT_EQ(a.triangle_material.size(), a.triangles.size() / 3);
+  }
+  EXPECT_GT(imported, 0u);  // changes in padding or unused bytes still import
 }
 
 }  // namespace

@@ -304,7 +304,8 @@ Result<SourceAnimation> import_gltf(const std::string& path, const GltfImportOpt
   for (const Clip& clip : clips) {
     const double frames = (clip.end - clip.start) * fps;
     if (!(frames < double(options.max_position_bytes))) {
-      return make_error(ErrorCode::limit_exceeded, "clip '" + clip.name + "' lasts " + std::to_string(clip.end - clip.start) + " s");
+      return make_error(ErrorCode::limit_exceeded, "clip '" + clip.name + "' lasts " + std::to_string(clip.end - clip.start) +
+                                                       " s: more frames than max_position_bytes allows");
     }
     total_frames += frame_count_of(clip.end - clip.start, fps);
   }
