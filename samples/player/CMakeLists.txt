@@ -16,7 +16,7 @@ else()
 endif()
 
 add_executable(coddyac-player ${_player_sources})
-target_include_directories(coddyac-player PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CODDYAC_RUNTIME_INCLUDE})
+target_include_directories(coddyac-player PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/runtime/include)
 target_link_libraries(coddyac-player PRIVATE coddyac_shaders glfw Vulkan::Vulkan Threads::Threads ${_player_runtime})
 coddyac_set_warnings(coddyac-player)
 # Vulkan structs are initialised as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};` (the rest

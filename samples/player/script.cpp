@@ -41,10 +41,12 @@ Result<std::vector<TimedCommand>> parse_script(const std::string& text) {
     if (!frame_word.empty() && frame_word[0] == '@') frame_word.erase(0, 1);
     size_t used = 0;
     uint64_t frame = 0;
-    try {
-      frame = std::stoull(frame_word, &used);
-    } catch (...) {
-      used = 0;
+    if (!frame_word.empty() && frame_word[0] >= '0' && frame_word[0] <= '9') {
+      try {
+        frame = std::stoull(frame_word, &used);
+      } catch (...) {
+        used = 0;
+      }
     }
     if (used == 0 || used != frame_word.size())
       return make_error(ErrorCode::invalid_argument, where + ": expected a frame number first");
