@@ -12,6 +12,8 @@
 #include "connectivity/manifold_cut.h"
 #include "entropy/range_coder.h"
 
+#include <algorithm>
+#include <memory>
 #include <string>
 
 namespace coddyac::cooker {
@@ -29,11 +31,13 @@ class MeshSource {
         encoder_(encoder),
         models_(models),
         mesh_corner_(size_t(mesh.triangle_count) * 3),
+        decoder_corner_(size_t(mesh.triangle_count) * 3),
         triangle_done_(mesh.triangle_count, 0),
         vertex_done_(mesh.vertex_input.size(), 0) {}
 
   bool done(uint32_t mesh_triangle) const { return triangle_done_[mesh_triangle] != 0; }
   void set_next_start(uint32_t mesh_triangle) { next_start_ = mesh_triangle; }
+  void set_hard_edges(const std::vector<uint8_t>* hard_edges) { hard_edges_ = hard_edges; }
   // Decoder corner -> mesh corner, complete once every triangle is traversed.
   const std::vector<uint32_t>& mesh_corner() const { return mesh_corner_; }
   uint32_t symbol_count(int symbol) const { return counts_[symbol]; }
@@ -43,6 +47,7 @@ class MeshSource {
     triangle_done_[next_start_] = 1;
     for (uint32_t k = 0; k < 3; ++k) {
       mesh_corner_[3 * t + k] = 3 * next_start_ + k;
+      decoder_corner_[3 * next_start_ + k] = 3 * t + k;
       vertex_done_[mesh_.corner_vertex[3 * next_start_ + k]] = 1;
     }
   }
@@ -59,6 +64,9 @@ class MeshSource {
     mesh_corner_[3 * t] = tip;
     mesh_corner_[3 * t + 1] = next_corner(tip);
     mesh_corner_[3 * t + 2] = prev_corner(tip);
+    decoder_corner_[tip] = 3 * t;
+    decoder_corner_[next_corner(tip)] = 3 * t + 1;
+    decoder_corner_[prev_corner(tip)] = 3 * t + 2;
     triangle_done_[tip / 3] = 1;
     int symbol;
     const uint32_t v = mesh_.corner_vertex[tip];
@@ -88,16 +96,35 @@ class MeshSource {
     return right;
   }
 
+  // The real partner, if its triangle exists already (it is then necessarily still free).
+  // Only offered for edges that plain zipping left unglued in a first pass (`hard_edges`): on a
+  // genus-0 surface zipping finds every edge sooner or later.
+  bool explicit_partner(uint32_t free_zip, uint32_t corner_limit, uint32_t& partner) {
+    const uint32_t mesh_partner = mesh_.opposite[mesh_corner_[free_zip]];
+    const bool known = hard_edges_ && triangle_done_[mesh_partner / 3] != 0 &&
+                       ((*hard_edges_)[free_zip] || (*hard_edges_)[decoder_corner_[mesh_partner]]);
+    encoder_.encode_bit(models_.explicit_glue, known ? 1 : 0);
+    if (!known) return false;
+    partner = decoder_corner_[mesh_partner];
+    encoder_.encode_direct_bits(partner, coddyac::connectivity::index_bits(corner_limit));
+    ++explicit_;
+    return true;
+  }
+  uint32_t early_gluings() const { return explicit_; }
+
  private:
   const ClosedMesh& mesh_;
   entropy::RangeEncoder& encoder_;
   StreamModels& models_;
   std::vector<uint32_t> mesh_corner_;
+  std::vector<uint32_t> decoder_corner_;
   std::vector<uint8_t> triangle_done_;
   std::vector<uint8_t> vertex_done_;
   uint32_t next_start_ = 0;
+  const std::vector<uint8_t>* hard_edges_ = nullptr;
   uint32_t counts_[5] = {};
   uint32_t vetoes_ = 0;
+  uint32_t explicit_ = 0;
 };
 
 void put_u32(std::vector<uint8_t>& out, uint32_t value) {
@@ -136,17 +163,40 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     return make_error(ErrorCode::limit_exceeded, "connectivity encoder: closing holes / cutting exceeds the limits");
   }
 
-  entropy::RangeEncoder encoder;
-  StreamModels models;
-  MeshSource source(mesh, encoder, models);
-  TraversalBuilder builder(mesh.triangle_count);
-  // Runs start at the first untraversed triangle: real triangles come first in the closed mesh.
-  for (uint32_t t = 0; t < mesh.triangle_count; ++t) {
-    if (source.done(t)) continue;
-    source.set_next_start(t);
-    if (!builder.run(source)) return internal("traversal overran the mesh");
+  // The traversal, run a second time when plain zipping leaves edges unglued (handles): then an
+  // explicit partner is offered at the first failed zip of each of those edges.
+  struct Pass {
+    entropy::RangeEncoder encoder;
+    StreamModels models;
+    std::unique_ptr<MeshSource> source;
+    std::unique_ptr<TraversalBuilder> builder;
+  };
+  auto traverse = [&](const std::vector<uint8_t>* hard_edges) -> std::unique_ptr<Pass> {
+    auto pass = std::make_unique<Pass>();
+    pass->source = std::make_unique<MeshSource>(mesh, pass->encoder, pass->models);
+    pass->builder = std::make_unique<TraversalBuilder>(mesh.triangle_count);
+    pass->source->set_hard_edges(hard_edges);
+    // Runs start at the first untraversed triangle: real triangles come first in the closed mesh.
+    for (uint32_t t = 0; t < mesh.triangle_count; ++t) {
+      if (pass->source->done(t)) continue;
+      pass->source->set_next_start(t);
+      if (!pass->builder->run(*pass->source)) return nullptr;
+    }
+    if (pass->builder->triangle_count() != mesh.triangle_count) return nullptr;
+    return pass;
+  };
+  std::unique_ptr<Pass> pass = traverse(nullptr);
+  if (!pass) return internal("traversal does not cover the mesh");
+  std::vector<uint8_t> hard_edges;
+  for (int32_t o : pass->builder->opposite()) hard_edges.push_back(o < 0 ? 1 : 0);
+  if (std::find(hard_edges.begin(), hard_edges.end(), uint8_t(1)) != hard_edges.end()) {
+    pass = traverse(&hard_edges);
+    if (!pass) return internal("traversal does not cover the mesh");
   }
-  if (builder.triangle_count() != mesh.triangle_count) return internal("traversal missed triangles");
+  entropy::RangeEncoder& encoder = pass->encoder;
+  StreamModels& models = pass->models;
+  MeshSource& source = *pass->source;
+  TraversalBuilder& builder = *pass->builder;
 
   // Edges the zips could not glue: explicit pairs.
   const uint32_t corners = 3 * mesh.triangle_count;
@@ -229,7 +279,7 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   if (stats) {
     *stats = ConnectivityStats{};
     stats->components = uint32_t(builder.run_starts().size());
-    stats->handles = uint32_t(pairs.size() / 2);
+    stats->handles = uint32_t(pairs.size() / 2) + source.early_gluings();
     stats->holes = mesh.holes;
     stats->cut_vertices = mesh.cut_vertices;
     std::vector<uint8_t> used(vertex_count, 0);
@@ -244,7 +294,7 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     stats->traversal_bytes = traversal_bytes;
     stats->vertex_map_bytes = payload.size() - traversal_bytes;
     stats->zip_vetoes = source.vetoes();
-    stats->explicit_gluings = uint32_t(pairs.size() / 2);
+    stats->explicit_gluings = uint32_t(pairs.size() / 2) + source.early_gluings();
     const size_t input_triangles = triangles.size() / 3;
     stats->bits_per_triangle = input_triangles ? double(out.size()) * 8.0 / double(input_triangles) : 0.0;
   }

@@ -11,8 +11,10 @@
 //     1. runs, until T triangles exist. Each run: its start triangle, one bit "traverse"
 //        (StreamModels::traverse_start), then the Edgebreaker traversal as the decisions of
 //        TraversalBuilder (edgebreaker_core.h) in the order it asks for them: a CLERS symbol per
-//        triangle (context: the two previous symbols), a veto bit per proposed zip, a skip bit per
-//        S left gate taken from the stack.
+//        triangle (context: the two previous symbols), a veto bit per proposed zip, per failed
+//        zip a bit "explicit partner" and then the partner corner (index_bits(3 * triangles so
+//        far) direct bits: this is how handles are coded), a skip bit per S left gate taken from
+//        the stack while still unglued.
 //     2. explicit gluings of the edges still free after the traversal (handles the zips could not
 //        find): count P, then P pairs (first corner as gap from the previous first corner + 1,
 //        second corner in index_bits(3T) direct bits).
@@ -58,6 +60,11 @@ struct StreamSource {
   int symbol(uint32_t, uint32_t) { return models.clers.decode(decoder); }
   bool skip_left(uint32_t) { return decoder.decode_bit(models.skip_left) != 0; }
   bool accept_zip(uint32_t, uint32_t) { return decoder.decode_bit(models.zip_veto) == 0; }
+  bool explicit_partner(uint32_t, uint32_t corner_limit, uint32_t& partner) {
+    if (!decoder.decode_bit(models.explicit_glue)) return false;
+    partner = decoder.decode_direct_bits(connectivity::index_bits(corner_limit));
+    return true;
+  }
 };
 
 Error corrupt(const std::string& what) { return make_error(ErrorCode::corrupt, "connectivity: " + what); }

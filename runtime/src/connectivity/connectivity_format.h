@@ -65,6 +65,7 @@ struct StreamModels {
   entropy::BitModel traverse_start;  // a run goes on past its start triangle
   entropy::BitModel skip_left;       // an S left gate whose triangle was reached another way
   entropy::BitModel zip_veto;        // a proposed zip is wrong (meshes with handles)
+  entropy::BitModel explicit_glue;   // a failed zip is replaced by an explicit partner
   entropy::UnsignedModel pair_count;
   entropy::UnsignedModel pair_gap;
   entropy::BitModel vertex_special;  // vertex map entry is not the first copy of an input vertex

@@ -30,16 +30,20 @@ inline uint32_t prev_corner(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
 enum Clers : int { kSymbolC = 0, kSymbolR = 1, kSymbolL = 2, kSymbolE = 3, kSymbolS = 4, kSymbolInvalid = 5 };
 
 // Opposite-table values of corners whose edge is not glued yet.
-constexpr int32_t kFreePassive = -1;  // left edge of C, edges of a start triangle, skipped gate
+constexpr int32_t kFreePassive = -1;  // left edge of C or S, edges of a start triangle
 constexpr int32_t kFreeZip = -2;      // bounding edge of L, R, E: zips onto a passive neighbour
-constexpr int32_t kGatePending = -3;  // the next gate, or an S triangle's left edge on the stack
+constexpr int32_t kGatePending = -3;  // the gate the traversal attaches to next
 
 // A Source must provide:
 //   void start_run(uint32_t triangle);                  a run begins with this (unglued) triangle
 //   bool traverse_from_start(uint32_t triangle);         whether the run goes on past it
 //   int  symbol(uint32_t triangle, uint32_t gate);      CLERS of the triangle just glued to gate
-//   bool skip_left(uint32_t gate);                       an S left gate whose triangle came already
+//   bool skip_left(uint32_t gate);                       an unglued S left gate whose triangle came already
 //   bool accept_zip(uint32_t free_zip, uint32_t passive);  whether to glue these two edges
+//   bool explicit_partner(uint32_t free_zip, uint32_t corner_limit, uint32_t& partner);
+//        when a zip fails: whether the edge is glued now to `partner` (< corner_limit) instead
+// Explicit partners are how handles are coded: the zip cannot see across a handle, and one early
+// explicit gluing there lets the zips that follow work again.
 class TraversalBuilder {
  public:
   // Reserves room for `capacity` triangles (checked by the caller against its limits).
@@ -79,7 +83,7 @@ class TraversalBuilder {
         case kSymbolL:
           opposite_[tip + 1] = kGatePending;
           opposite_[tip + 2] = kFreeZip;
-          zip(tip + 2, source);
+          if (!zip(tip + 2, source)) return false;
           gate = tip + 1;
           continue;
         case kSymbolR:
@@ -89,14 +93,16 @@ class TraversalBuilder {
           continue;
         case kSymbolS:
           opposite_[tip + 1] = kGatePending;
-          opposite_[tip + 2] = kGatePending;
+          // The left edge stays zippable while the right branch runs: on a surface with handles
+          // the right branch can reach the left side, and then the left branch is skipped.
+          opposite_[tip + 2] = kFreePassive;
           stack_.push_back(tip + 2);
           gate = tip + 1;
           continue;
         case kSymbolE:
           opposite_[tip + 1] = kFreeZip;
           opposite_[tip + 2] = kFreeZip;
-          zip(tip + 2, source);
+          if (!zip(tip + 2, source)) return false;
           break;
         default:
           return false;
@@ -106,8 +112,8 @@ class TraversalBuilder {
         if (stack_.empty()) return true;
         gate = stack_.back();
         stack_.pop_back();
+        if (opposite_[gate] >= 0) continue;  // glued meanwhile: the left side is done
         if (!source.skip_left(gate)) break;
-        opposite_[gate] = kFreePassive;
       }
     }
   }
@@ -115,17 +121,22 @@ class TraversalBuilder {
  private:
   // Folds the free edge opposite c (which ends at vertex(prev(c))) onto the free edge that leaves
   // that vertex on the other side of its fan, then goes on at the far end of the glued edge.
+  // False when an explicit partner is invalid (corrupt input).
   template <class Source>
-  void zip(uint32_t c, Source& source) {
+  bool zip(uint32_t c, Source& source) {
     for (;;) {
       uint32_t b = next_corner(c);
       while (opposite_[b] >= 0) b = next_corner(uint32_t(opposite_[b]));
-      if (opposite_[b] != kFreePassive || !source.accept_zip(c, b)) return;
+      if (opposite_[b] != kFreePassive || !source.accept_zip(c, b)) {
+        const uint32_t limit = 3 * triangle_count_;
+        if (!source.explicit_partner(c, limit, b)) return true;
+        if (b >= limit || b == c || opposite_[b] >= 0 || opposite_[b] == kGatePending) return false;
+      }
       opposite_[c] = int32_t(b);
       opposite_[b] = int32_t(c);
       c = prev_corner(c);
       while (opposite_[c] >= 0 && c != b) c = prev_corner(uint32_t(opposite_[c]));
-      if (opposite_[c] != kFreeZip) return;
+      if (opposite_[c] != kFreeZip) return true;
     }
   }
 
