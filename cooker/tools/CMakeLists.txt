@@ -4,7 +4,6 @@ function(coddyac_tool name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE coddyac_cook)
   coddyac_set_warnings(${name})
-  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 
 coddyac_tool(coddyac-info info_main.cpp)

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sys/stat.h>
 #include <system_error>
 
 namespace coddyac::cooker {
@@ -97,6 +98,10 @@ Result<void> StagingDirectory::write_file(const std::string& relative_path, std:
 
 Result<void> StagingDirectory::commit() {
   std::error_code error;
+  // mkdtemp made the directory private; the output gets the usual permissions (less the umask).
+  mode_t mask = umask(0);
+  umask(mask);
+  fs::permissions(staging_, fs::perms(0777 & ~mask), error);
   std::string old;
   if (fs::exists(target_, error)) {
     // Move the earlier output aside first, so that a failed rename leaves it in place.

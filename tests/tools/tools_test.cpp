@@ -1,0 +1,365 @@
+// The tools end to end, as a user runs them: make-sample -> cook -> decode/info, on the built-in
+// sample and the shared real sequences. Checks the documented contract: frames come back in
+// source order within the KG error the stats report, stats are consistent with the file, output
+// is byte-identical for any thread count, and bad input fails with status 1 leaving no output.
+#include "common/test_assets.h"
+
+#include <coddyac/cooker/sample_animation.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <unistd.h>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int status = -1;
+  std::string output;
+};
+
+std::string quote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) {
+    if (c == '\'') {
+      out.append("'\\''");
+    } else {
+      out += c;
+    }
+  }
+  out += '\'';
+  return out;
+}
+
+ToolRun run(const std::string& tool, const std::vector<std::string>& args) {
+  std::string command = quote(tool);
+  for (const std::string& arg : args) command.append(" ").append(quote(arg));
+  command += " 2>&1";
+  ToolRun result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) result.output.append(buffer, n);
+  int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+std::vector<uint8_t> read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+
+std::vector<float> read_floats(const fs::path& path) {
+  std::vector<uint8_t> bytes = read_bytes(path);
+  std::vector<float> out(bytes.size() / 4);
+  std::memcpy(out.data(), bytes.data(), out.size() * 4);
+  return out;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The number after "key": in a JSON text (NaN when absent).
+double json_field(const std::string& json, const std::string& key) {
+  std::smatch match;
+  std::regex pattern("\"" + key + "\": *(-?[0-9.eE+-]+)");
+  if (!std::regex_search(json, match, pattern)) return std::nan("");
+  return std::stod(match[1]);
+}
+
+// 100 |P - P'| / |P - per-frame centroid of P|, computed here independently of the cooker.
+double kg_error(const std::vector<float>& original, const std::vector<float>& decoded, size_t vertices) {
+  const size_t frames = original.size() / (vertices * 3);
+  double error = 0, spread = 0;
+  for (size_t f = 0; f < frames; ++f) {
+    const float* p = original.data() + f * vertices * 3;
+    const float* q = decoded.data() + f * vertices * 3;
+    double centroid[3] = {0, 0, 0};
+    for (size_t v = 0; v < vertices; ++v) {
+      for (int k = 0; k < 3; ++k) centroid[k] += p[v * 3 + k];
+    }
+    for (double& c : centroid) c /= double(vertices);
+    for (size_t i = 0; i < vertices * 3; ++i) {
+      error += (double(p[i]) - q[i]) * (double(p[i]) - q[i]);
+      spread += (p[i] - centroid[i % 3]) * (p[i] - centroid[i % 3]);
+    }
+  }
+  return 100.0 * std::sqrt(error / spread);
+}
+
+class ToolsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = "coddyac_tools_";
+    name.append(info->name()).append("_").append(std::to_string(getpid()));
+    dir_ = fs::temp_directory_path() / name;
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path make_sample(uint32_t frames) {
+    fs::path out = dir_ / "sample";
+    ToolRun r = run(CODDYAC_MAKE_SAMPLE_TOOL, {out.string(), "--frames", std::to_string(frames)});
+    EXPECT_EQ(r.status, 0) << r.output;
+    return out;
+  }
+
+  // Files in `folder` whose names contain ".tmp-": leftovers of an interrupted write.
+  static size_t temporary_files(const fs::path& folder) {
+    size_t count = 0;
+    for (const auto& entry : fs::directory_iterator(folder)) count += entry.path().filename().string().find(".tmp-") != std::string::npos;
+    return count;
+  }
+
+  // Cooks `input`, decodes it and checks the round trip against the cooker's own dump of its input.
+  void cook_and_check(const fs::path& input, const std::vector<std::string>& options, uint32_t expected_vertices,
+                      uint32_t expected_frames) {
+    fs::path cmp = dir_ / "out.cmp", stats = dir_ / "stats.json", dump = dir_ / "dump.f32", frames = dir_ / "frames.f32";
+    std::vector<std::string> args = {input.string(), "-o", cmp.string(), "--stats", stats.string(), "--dump-frames",
+                                     dump.string(), "--quiet"};
+    args.insert(args.end(), options.begin(), options.end());
+    ToolRun cooked = run(CODDYAC_COOK_TOOL, args);
+    ASSERT_EQ(cooked.status, 0) << cooked.output;
+    ToolRun decoded = run(CODDYAC_DECODE_TOOL, {cmp.string(), "--frames", frames.string()});
+    ASSERT_EQ(decoded.status, 0) << decoded.output;
+
+    std::string json = read_text(stats);
+    for (const char* key : {"vertices", "triangles", "frames", "bases", "bytes_total", "bytes_connectivity",
+                            "bytes_geometry", "bpfv", "connectivity_bits_per_triangle", "kg_error_percent", "max_error",
+                            "cook_seconds", "welded_vertices", "render_vertices"}) {
+      EXPECT_FALSE(std::isnan(json_field(json, key))) << key << " missing in\n" << json;
+    }
+    const double vertices = json_field(json, "vertices"), frame_count = json_field(json, "frames");
+    EXPECT_EQ(vertices, expected_vertices);
+    EXPECT_EQ(frame_count, expected_frames);
+    EXPECT_EQ(json_field(json, "bytes_total"), double(fs::file_size(cmp)));
+    EXPECT_LT(json_field(json, "bytes_connectivity") + json_field(json, "bytes_geometry"), json_field(json, "bytes_total"));
+    EXPECT_NEAR(json_field(json, "bpfv"), fs::file_size(cmp) * 8.0 / (vertices * frame_count), 1e-9);
+    EXPECT_LE(json_field(json, "welded_vertices"), vertices);
+
+    std::vector<float> original = read_floats(dump), reconstructed = read_floats(frames);
+    ASSERT_EQ(original.size(), size_t(expected_vertices) * expected_frames * 3);
+    ASSERT_EQ(reconstructed.size(), original.size());
+    double kg = kg_error(original, reconstructed, expected_vertices);
+    double reported = json_field(json, "kg_error_percent");
+    EXPECT_NEAR(kg, reported, 1e-4 + 1e-3 * reported) << "independent KG vs stats";
+    double max_error = 0;
+    for (size_t i = 0; i < original.size(); i += 3) {
+      double e = 0;
+      for (int k = 0; k < 3; ++k) e += (double(original[i + k]) - reconstructed[i + k]) * (double(original[i + k]) - reconstructed[i + k]);
+      max_error = std::max(max_error, std::sqrt(e));
+    }
+    EXPECT_NEAR(max_error, json_field(json, "max_error"), 1e-5 + 1e-3 * max_error);
+    last_kg_ = kg;
+    last_json_ = json;
+
+    ToolRun info = run(CODDYAC_INFO_TOOL, {cmp.string(), "--json"});
+    ASSERT_EQ(info.status, 0) << info.output;
+    for (const char* chunk : {"\"MESH\"", "\"TOPO\"", "\"CLIP\"", "\"GEOM\"", "\"SMAP\"", "\"RATR\"", "\"MATL\""}) {
+      EXPECT_NE(info.output.find(chunk), std::string::npos) << chunk;
+    }
+  }
+
+  fs::path dir_;
+  double last_kg_ = 0;
+  std::string last_json_;
+};
+
+
+uint32_t sample_vertices(uint32_t frames) { return coddyac::cooker::make_sample_animation(frames).vertex_count; }
+
+// Property: the sample cooks within the target error and decodes (frames and OBJ) in source order.
+TEST_F(ToolsTest, SampleRoundTrip) {
+  fs::path sample = make_sample(24);
+  cook_and_check(sample, {"--error", "0.5"}, sample_vertices(24), 24);
+  EXPECT_LE(last_kg_, 0.5 * 1.0001);
+
+  fs::path objs = dir_ / "decoded";
+  ToolRun decoded = run(CODDYAC_DECODE_TOOL, {(dir_ / "out.cmp").string(), "--obj", objs.string()});
+  ASSERT_EQ(decoded.status, 0) << decoded.output;
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(objs)) files += entry.path().extension() == ".obj";
+  EXPECT_EQ(files, 24u);
+  // The decoded OBJs cook again (same connectivity in every frame, source vertex count kept).
+  ToolRun recooked = run(CODDYAC_COOK_TOOL, {objs.string(), "-o", (dir_ / "again.cmp").string(), "--quiet",
+                                         "--stats", (dir_ / "again.json").string()});
+  ASSERT_EQ(recooked.status, 0) << recooked.output;
+  EXPECT_EQ(json_field(read_text(dir_ / "again.json"), "vertices"), sample_vertices(24));
+  EXPECT_EQ(json_field(read_text(dir_ / "again.json"), "triangles"), json_field(last_json_, "triangles"));
+}
+
+// Property: explicit rate parameters and several segments per clip round-trip; each segment is
+// listed with its own K, and the segments tile the clip.
+TEST_F(ToolsTest, MultiSegmentExplicitBases) {
+  fs::path sample = make_sample(40);
+  cook_and_check(sample, {"--bases", "6", "--segment-frames", "16", "--coef-step", "0.0005"}, sample_vertices(40), 40);
+  ToolRun info = run(CODDYAC_INFO_TOOL, {(dir_ / "out.cmp").string(), "--json"});
+  ASSERT_EQ(info.status, 0);
+  std::regex segment("\\{\"clip\": 0, \"first_frame\": ([0-9]+), \"frames\": ([0-9]+), \"bases\": ([0-9]+)");
+  std::vector<std::pair<int, int>> segments;
+  for (auto it = std::sregex_iterator(info.output.begin(), info.output.end(), segment); it != std::sregex_iterator(); ++it) {
+    segments.emplace_back(std::stoi((*it)[1]), std::stoi((*it)[2]));
+    EXPECT_LE(std::stoi((*it)[3]), 6);
+  }
+  ASSERT_EQ(segments.size(), 3u) << info.output;
+  EXPECT_EQ(segments[0], std::make_pair(0, 16));
+  EXPECT_EQ(segments[1], std::make_pair(16, 16));
+  EXPECT_EQ(segments[2], std::make_pair(32, 8));
+  // A text listing works too.
+  ToolRun text = run(CODDYAC_INFO_TOOL, {(dir_ / "out.cmp").string()});
+  EXPECT_EQ(text.status, 0);
+  EXPECT_NE(text.output.find("GEOM"), std::string::npos);
+}
+
+// Property: the same input and options give byte-identical files for 1 and 2 threads.
+TEST_F(ToolsTest, OutputIndependentOfThreads) {
+  fs::path sample = make_sample(20);
+  std::vector<std::vector<uint8_t>> files;
+  for (const char* threads : {"1", "2"}) {
+    fs::path out = dir_ / (std::string("t") + threads + ".cmp");
+    ToolRun r = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", out.string(), "--threads", threads, "--quiet",
+                                    "--segment-frames", "8"});
+    ASSERT_EQ(r.status, 0) << r.output;
+    files.push_back(read_bytes(out));
+  }
+  EXPECT_FALSE(files[0].empty());
+  EXPECT_TRUE(files[0] == files[1]);
+}
+
+// Property: bad input fails with status 1 and a message naming the problem, and leaves no output.
+TEST_F(ToolsTest, BadInputFailsWithoutOutput) {
+  fs::path out = dir_ / "bad.cmp";
+  auto expect_failure = [&](const fs::path& input, const std::string& message_part) {
+    ToolRun r = run(CODDYAC_COOK_TOOL, {input.string(), "-o", out.string(), "--quiet"});
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("coddyac-cook: error: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(message_part), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_EQ(temporary_files(dir_), 0u);
+  };
+  expect_failure(dir_ / "missing", "missing");
+
+  auto frame_set = [&](const std::string& name) {
+    fs::path folder = dir_ / name;
+    fs::create_directories(folder);
+    for (int f = 1; f <= 3; ++f) {
+      std::ofstream(folder / (std::to_string(f) + ".obj")) << "v 0 0 0\nv 1 0 " << f << "\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n";
+    }
+    return folder;
+  };
+  fs::path vertex_count = frame_set("count");
+  std::ofstream(vertex_count / "10.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  expect_failure(vertex_count, "count/10.obj: 3 vertices, expected 4");
+
+  fs::path faces = frame_set("faces");
+  std::ofstream(faces / "2.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 3 4 2\n";
+  expect_failure(faces, "faces/2.obj: faces differ");
+
+  fs::path nan = frame_set("nan");
+  std::ofstream(nan / "3.obj") << "v 0 0 0\nv 1 nan 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n";
+  expect_failure(nan, "nan/3.obj:2: coordinate 'nan' is not finite");
+
+  fs::path garbage = frame_set("garbage");
+  std::ofstream(garbage / "2.obj") << "v 0 0 0\nv 1 0 zero\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n";
+  expect_failure(garbage, "garbage/2.obj:2: 'zero' is not a number");
+
+  fs::path empty = dir_ / "empty";
+  fs::create_directories(empty);
+  expect_failure(empty, "no .obj files");
+
+  // Bad usage: status 2 with the usage text.
+  ToolRun usage = run(CODDYAC_COOK_TOOL, {frame_set("usage").string()});
+  EXPECT_EQ(usage.status, 2);
+  EXPECT_NE(usage.output.find("usage: coddyac-cook"), std::string::npos);
+  EXPECT_EQ(run(CODDYAC_COOK_TOOL, {frame_set("usage2").string(), "-o", out.string(), "--error", "1", "--bases", "4"}).status, 2);
+  EXPECT_EQ(run(CODDYAC_DECODE_TOOL, {}).status, 2);
+  EXPECT_EQ(run(CODDYAC_INFO_TOOL, {"--bogus"}).status, 2);
+  EXPECT_EQ(run(CODDYAC_MAKE_SAMPLE_TOOL, {}).status, 2);
+}
+
+// Property: a damaged or truncated .cmp is refused by decode (status 1, no output) and info.
+TEST_F(ToolsTest, DamagedFilesRefused) {
+  fs::path sample = make_sample(12);
+  fs::path cmp = dir_ / "good.cmp";
+  ASSERT_EQ(run(CODDYAC_COOK_TOOL, {sample.string(), "-o", cmp.string(), "--quiet"}).status, 0);
+  std::vector<uint8_t> good = read_bytes(cmp);
+  ASSERT_GT(good.size(), 1000u);
+  fs::path frames = dir_ / "frames.f32", objs = dir_ / "objs";
+  // A few positions across the file: header, table of contents, tables, topology, geometry.
+  for (size_t position : {size_t(9), size_t(70), good.size() / 4, good.size() / 2, good.size() - 3}) {
+    for (bool truncate : {false, true}) {
+      std::vector<uint8_t> bad = good;
+      if (truncate) {
+        bad.resize(position);
+      } else {
+        bad[position] ^= 0x10;
+      }
+      fs::path damaged = dir_ / "damaged.cmp";
+      std::ofstream(damaged, std::ios::binary).write(reinterpret_cast<const char*>(bad.data()), std::streamsize(bad.size()));
+      ToolRun decoded = run(CODDYAC_DECODE_TOOL, {damaged.string(), "--frames", frames.string()});
+      EXPECT_EQ(decoded.status, 1) << position << " " << decoded.output;
+      EXPECT_FALSE(fs::exists(frames));
+      ToolRun as_obj = run(CODDYAC_DECODE_TOOL, {damaged.string(), "--obj", objs.string()});
+      EXPECT_EQ(as_obj.status, 1);
+      EXPECT_FALSE(fs::exists(objs));
+      EXPECT_EQ(run(CODDYAC_INFO_TOOL, {damaged.string()}).status, 1);
+      EXPECT_EQ(temporary_files(dir_), 0u);
+    }
+  }
+}
+
+// The shared real sequences: unpacked into the test's folder, cooked, decoded, compared.
+class SequenceTest : public ToolsTest {
+ protected:
+  void check(const std::string& folder, const std::string& name, uint32_t vertices, uint32_t frames,
+             const std::vector<std::string>& options) {
+    std::string relative = folder + "/" + name + ".tar.xz";
+    if (!coddyac::test::has_asset(relative)) GTEST_SKIP() << coddyac::test::missing_asset_message(relative);
+    fs::path unpacked = dir_ / "unpacked";
+    fs::create_directories(unpacked);
+    std::string command = "tar xJf ";
+    command.append(quote((coddyac::test::assets_dir() / relative).string())).append(" -C ").append(quote(unpacked.string()));
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    fs::path sequence = unpacked / name;
+    ASSERT_TRUE(fs::is_directory(sequence)) << sequence;
+    cook_and_check(sequence, options, vertices, frames);
+    std::printf("[ %s ] %s\n", name.c_str(), last_json_.c_str());
+  }
+};
+
+// Property (each sequence): cooking at a target error gives frames within that error when
+// decoded, measured independently here, with consistent stats.
+TEST_F(SequenceTest, ChickenCrossing) {
+  check("seq-chickenCrossing", "chickenCrossing", 3030, 400, {"--error", "1.0", "--segment-frames", "100", "--threads", "2"});
+  EXPECT_LE(last_kg_, 1.0 * 1.0001);
+}
+TEST_F(SequenceTest, Cow) {
+  check("seq-pcow", "pcow", 2904, 204, {"--error", "0.5", "--threads", "2"});
+  EXPECT_LE(last_kg_, 0.5 * 1.0001);
+}
+TEST_F(SequenceTest, HorseGallop) {
+  check("seq-horse-gallop", "horse-gallop", 8431, 48, {"--error", "0.5", "--threads", "2"});
+  EXPECT_LE(last_kg_, 0.5 * 1.0001);
+}
+
+}  // namespace
