@@ -395,3 +395,124 @@ TEST_F(GpuTest, PlayerShowsEachInstanceAtItsTime) {
 
 }  // namespace
 }  // namespace coddyac
+
+#ifdef CODDYAC_HAVE_COOK
+#include <coddyac/cooker/cook.h>
+#include <coddyac/cooker/sample_animation.h>
+#ifdef CODDYAC_HAVE_GLTF
+#include <coddyac/cooker/gltf_import.h>
+#endif
+
+#include "common/test_assets.h"
+
+namespace coddyac {
+namespace {
+
+// Cooks an animation into a .cmp in memory (several segments per clip) and opens it.
+Result<std::shared_ptr<AssetSegmentSource>> cook_and_open(const cooker::SourceAnimation& animation, uint32_t segment_frames) {
+  cooker::CookOptions options;
+  options.explicit_parameters = true;
+  options.parameters.basis_count = 12;
+  options.segment_frames = segment_frames;
+  Result<cooker::CookResult> cooked = cooker::cook_animation(animation, options);
+  if (!cooked) return cooked.error();
+  Result<Asset> asset = Asset::open_memory(std::move(cooked->bytes));
+  if (!asset) return asset.error();
+  return AssetSegmentSource::create(std::move(asset.value()));
+}
+
+double clip_size(const ClipInfo& clip) {
+  double d = 0.0;
+  for (int a = 0; a < 3; ++a) d += double(clip.bounds_max[a] - clip.bounds_min[a]) * (clip.bounds_max[a] - clip.bounds_min[a]);
+  return std::sqrt(d);
+}
+
+// Every frame of every clip through the GPU equals the runtime's CPU reconstruction
+// (DecodedSegment::reconstruct_frame) within 1e-5 of the clip's size; and a Player instance at a
+// fractional time across a segment boundary equals the CPU blend of the two frames.
+void check_cooked_asset(vk::HeadlessContext& gpu, const AssetSegmentSource& source) {
+  const StreamLayout& layout = source.layout();
+  const Topology& topology = *source.topology();
+  const size_t frame_floats = size_t(layout.vertex_count) * 3;
+  std::vector<float> cpu(frame_floats);
+  for (uint32_t clip = 0; clip < layout.clips.size(); ++clip) {
+    const ClipInfo& info = layout.clips[clip];
+    const double size = clip_size(info);
+    ASSERT_GT(size, 0.0);
+    Result<std::vector<float>> frames = vk::reconstruct_clip_gpu(gpu, topology, source, clip);
+    ASSERT_TRUE(frames.ok()) << frames.error().describe();
+    ASSERT_EQ(frames->size(), info.frame_count * frame_floats);
+    for (uint32_t s = info.first_segment; s < info.first_segment + info.segment_count; ++s) {
+      Result<DecodedSegment> segment = source.decode(s);
+      ASSERT_TRUE(segment.ok()) << segment.error().describe();
+      for (uint32_t f = 0; f < segment->frame_count; ++f) {
+        segment->reconstruct_frame(f, cpu);
+        const size_t base = size_t(layout.segments[s].first_frame + f) * frame_floats;
+        double error = 0.0;
+        for (size_t i = 0; i < frame_floats; ++i) error = std::max(error, std::fabs(double((*frames)[base + i]) - cpu[i]));
+        ASSERT_LE(error, 1e-5 * size) << "clip " << clip << " segment " << s << " frame " << f;
+      }
+    }
+  }
+
+  // A fractional time straddling the first segment boundary of clip 0.
+  const ClipInfo& clip = layout.clips[0];
+  if (clip.segment_count < 2) return;
+  const SegmentInfo& first = layout.segments[clip.first_segment];
+  const double time = (first.frame_count - 1 + 0.4) / clip.frames_per_second;
+  auto shared_source = AssetSegmentSource::create(source.asset(), source.topology());
+  Result<std::unique_ptr<vk::Player>> player = vk::Player::create(gpu.context(), source.topology(), shared_source);
+  ASSERT_TRUE(player.ok()) << player.error().describe();
+  Result<vk::InstanceId> id = player.value()->add_instance({0, time, 1.0f, false});
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(player.value()->update().ok());
+  ASSERT_TRUE(player.value()->streamer().wait_idle(30.0));
+  ASSERT_TRUE(player.value()->update().ok());
+  ASSERT_TRUE(gpu.submit_and_wait([&](VkCommandBuffer cmd) { player.value()->record(cmd); }).ok());
+  ASSERT_TRUE(player.value()->has_frame(id.value()));
+  Result<FrameSample> sample = sample_clip(layout, 0, time, false);
+  ASSERT_TRUE(sample.ok());
+  ASSERT_NE(sample->segment0, sample->segment1);
+  Result<DecodedSegment> a = source.decode(sample->segment0), b = source.decode(sample->segment1);
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::vector<float> pa(frame_floats), pb(frame_floats);
+  a->reconstruct_frame(sample->frame0, pa);
+  b->reconstruct_frame(sample->frame1, pb);
+  Result<std::vector<uint8_t>> bytes = gpu.download(player.value()->vertex_buffer(id.value()), 0,
+                                                    uint64_t(topology.render_vertex_count()) * 24);
+  ASSERT_TRUE(bytes.ok());
+  std::vector<float> vertices(topology.render_vertex_count() * 6);
+  std::memcpy(vertices.data(), bytes->data(), bytes->size());
+  double error = 0.0;
+  for (uint32_t r = 0; r < topology.render_vertex_count(); ++r)
+    for (int axis = 0; axis < 3; ++axis) {
+      const size_t i = 3 * size_t(topology.render_to_vertex[r]) + axis;
+      const double expected = pa[i] + (double(pb[i]) - pa[i]) * sample->weight;
+      error = std::max(error, std::fabs(vertices[6 * r + axis] - expected));
+    }
+  EXPECT_LE(error, 1e-5 * clip_size(clip));
+}
+
+TEST_F(GpuTest, CookedSampleAnimationMatchesCpu) {
+  Result<std::shared_ptr<AssetSegmentSource>> source = cook_and_open(cooker::make_sample_animation(40), 16);
+  ASSERT_TRUE(source.ok()) << source.error().describe();
+  ASSERT_GE(source.value()->layout().segments.size(), 3u);
+  check_cooked_asset(gpu(), *source.value());
+}
+
+#ifdef CODDYAC_HAVE_GLTF
+TEST_F(GpuTest, CookedCesiumManMatchesCpu) {
+  const std::string relative = "gltf-CesiumMan/glTF-Binary/CesiumMan.glb";
+  if (!test::has_asset(relative)) GTEST_SKIP() << test::missing_asset_message(relative);
+  Result<cooker::SourceAnimation> animation = cooker::import_gltf((test::assets_dir() / relative).string());
+  ASSERT_TRUE(animation.ok()) << animation.error().describe();
+  Result<std::shared_ptr<AssetSegmentSource>> source = cook_and_open(animation.value(), 24);
+  ASSERT_TRUE(source.ok()) << source.error().describe();
+  ASSERT_GE(source.value()->layout().segments.size(), 2u);
+  check_cooked_asset(gpu(), *source.value());
+}
+#endif
+
+}  // namespace
+}  // namespace coddyac
+#endif
