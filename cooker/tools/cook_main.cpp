@@ -149,6 +149,7 @@ std::string stats_json(const cooker::CookStats& s, double seconds, const Argumen
   field("bytes_total", std::to_string(s.bytes_total));
   field("bytes_connectivity", std::to_string(s.bytes_connectivity));
   field("bytes_geometry", std::to_string(s.bytes_geometry));
+  field("bytes_images", std::to_string(s.bytes_images));
   field("bpfv", number(s.bits_per_frame_vertex));
   field("connectivity_bits_per_triangle", number(s.connectivity_bits_per_triangle));
   field("kg_error_percent", number(s.kg_error_percent));

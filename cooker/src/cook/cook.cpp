@@ -176,6 +176,7 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
   }
   for (const SourceImage& image : animation.images) {
     contents.images.push_back(Image{image.name, image.mime_type, image.encoded});
+    stats.bytes_images += image.encoded.size();
   }
 
   // Geometry, segment by segment (each with its own basis), in playback order.

@@ -44,6 +44,7 @@ struct CookStats {
   uint64_t bytes_total = 0;
   uint64_t bytes_connectivity = 0;
   uint64_t bytes_geometry = 0;
+  uint64_t bytes_images = 0;  // embedded PNG/JPEG files (counted in bytes_total and bpfv)
   double bits_per_frame_vertex = 0.0;           // file bits / (source vertices x frames)
   double connectivity_bits_per_triangle = 0.0;
   // Measured by decoding the written bytes with the runtime, over every frame of every clip, in
