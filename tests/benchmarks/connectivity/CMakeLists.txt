@@ -1,0 +1,5 @@
+add_executable(connectivity_bench connectivity_bench.cpp)
+target_link_libraries(connectivity_bench PRIVATE coddyac_connectivity_encoder coddyac_connectivity_decoder GTest::gtest)
+target_include_directories(connectivity_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(connectivity_bench PRIVATE CODDYAC_ASSETS_DIR="${CODDYAC_ASSETS_DIR}")
+coddyac_set_warnings(connectivity_bench)
