@@ -248,6 +248,11 @@ Result<void> App::execute(const Command& c) {
     resize_requested_ = true;
     resize_width_ = uint32_t(w);
     resize_height_ = uint32_t(h);
+  } else if (name == "click") {
+    float x = 0, y = 0;
+    if (!parse_float(c.args[0], x) || !parse_float(c.args[1], y)) return bad("expected two numbers");
+    Result<bool> taken = click(x, y, last_extent_);
+    if (!taken) return taken.error();
   } else if (name == "quit") {
     quit_ = true;
   } else {
@@ -349,6 +354,7 @@ Result<void> App::record_draw(VkCommandBuffer cmd, uint32_t slot, VkExtent2D ext
 
 void App::build_overlay(VkExtent2D extent, double frames_per_second) {
   overlay_->clear();
+  last_extent_ = extent;
   if (!show_overlay_) return;
   const Layout l = layout(extent);
   const ClipDesc& clip = clip_desc();

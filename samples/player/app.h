@@ -105,6 +105,7 @@ class App {
   bool resize_requested_ = false;
   uint32_t resize_width_ = 0, resize_height_ = 0;
   OrbitCamera camera_;
+  VkExtent2D last_extent_{};  // of the last overlay built (for scripted clicks)
 
   VkQueryPool queries_ = VK_NULL_HANDLE;  // 4 per slot: compute begin/end, draw begin/end
   std::vector<bool> slot_has_queries_;

@@ -16,7 +16,7 @@ namespace {
 // Renders the app's current state into the target and reads it back.
 Result<RgbaImage> render_frame(const VulkanContext& context, App& app, OffscreenTarget& target, bool overlay) {
   CODDYAC_TRY(app.prepare(0, true));
-  if (overlay) app.build_overlay(target.extent(), 0.0);
+  app.build_overlay(target.extent(), 0.0);  // also lays out what scripted clicks hit
   Result<void> recorded;
   CODDYAC_TRY(context.submit_and_wait([&](VkCommandBuffer cmd) {
     recorded = app.record_compute(cmd, 0);
@@ -52,10 +52,20 @@ Result<void> run_headless(const Options& options, const std::vector<TimedCommand
   if (!target) return target.error();
   auto app = std::make_unique<App>(**context, options, 1);
   CODDYAC_TRY(app->init(kOffscreenFormat));
+  app->build_overlay((*target)->extent(), 0.0);
+  if (options.provoke_validation_error) {
+    // A zero-sized buffer breaks a valid-usage rule (VUID-VkBufferCreateInfo-size-00912).
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.usage = VK_BUFFER_USAGE_VERTEX_BUFFER_BIT;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    if (vkCreateBuffer((*context)->device(), &info, nullptr, &buffer) == VK_SUCCESS && buffer)
+      vkDestroyBuffer((*context)->device(), buffer, nullptr);
+  }
 
   size_t next_command = 0;
   uint64_t rendered = 0;
-  // Script commands run before the frame of their number (counting every rendered image).
+  // Script commands run before the frame of their number (counting every rendered image); a
+  // frame's layout for clicks is the previous frame's, as in the window.
   auto run_script = [&]() -> Result<void> {
     while (next_command < script.size() && script[next_command].frame <= rendered)
       CODDYAC_TRY(app->execute(script[next_command++].command));
@@ -76,8 +86,8 @@ Result<void> run_headless(const Options& options, const std::vector<TimedCommand
       const uint32_t frame_count = app->animation().clips()[app->clip()].frame_count;
       const uint32_t last = std::min(options.last_frame, frame_count - 1);
       for (uint32_t frame = options.first_frame; frame <= last; ++frame) {
-        CODDYAC_TRY(run_script());
         app->seek_frame(frame);
+        CODDYAC_TRY(run_script());  // after the seek, so that a script may move the playback
         Result<RgbaImage> image = render_frame(**context, *app, **target, options.overlay_in_headless);
         if (!image) return image.error();
         char name[64];

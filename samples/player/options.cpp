@@ -23,7 +23,8 @@ const char* usage() {
          "  --out DIR             headless: where the PNGs go (NAME_FRAME.png)\n"
          "  --overlay             headless: draw the text overlay too\n"
          "  --contact-sheet FILE  headless: several frames of every entry on one labelled image\n"
-         "  --sheet-frames N      frames per entry on the contact sheet (default 4)\n";
+         "  --sheet-frames N      frames per entry on the contact sheet (default 4)\n"
+         "  --provoke-validation-error  make one invalid Vulkan call (tests of --validate)\n";
 }
 
 namespace {
@@ -78,6 +79,8 @@ Result<Options> parse_options(int argc, char** argv) {
       options.overlay_in_headless = true;
     } else if (arg == "--fixed-step") {
       options.fixed_step = true;
+    } else if (arg == "--provoke-validation-error") {
+      options.provoke_validation_error = true;
     } else if (arg == "--points") {
       options.points = true;
     } else if (arg == "--playlist") {

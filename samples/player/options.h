@@ -32,6 +32,7 @@ struct Options {
   std::string contact_sheet;
   std::string script;
   int64_t max_frames = -1;
+  bool provoke_validation_error = false;  // tests: prove that --validate catches misuse
 };
 
 const char* usage();

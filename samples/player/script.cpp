@@ -19,7 +19,7 @@ constexpr Signature kCommands[] = {
     {"rotate", 2, 2},     {"zoom", 1, 1},       {"reset-view", 0, 0},  {"next-entry", 0, 0}, {"prev-entry", 0, 0},
     {"entry", 1, 1},      {"next-clip", 0, 0},  {"prev-clip", 0, 0},   {"clip", 1, 1},      {"speed", 1, 1},
     {"faster", 0, 0},     {"slower", 0, 0},     {"quality", 0, 1},     {"points", 0, 1},    {"help", 0, 0},
-    {"overlay", 0, 0},    {"resize", 2, 2},     {"quit", 0, 0},
+    {"overlay", 0, 0},    {"resize", 2, 2},     {"click", 2, 2},     {"quit", 0, 0},
 };
 
 }  // namespace

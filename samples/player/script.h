@@ -11,6 +11,7 @@
 //   next-clip | prev-clip (C / Shift+C)   clip N (0-based)
 //   speed F | faster | slower (+/-)   quality [N] (Q cycles)   points [on|off] (P)
 //   help (H, F1)   overlay (O)   resize W H (window size)   quit (Escape)
+//   click X Y (a left click at pixel X, Y of the last frame: timeline seek, playlist entry)
 #pragma once
 
 #include <coddyac/result.h>

@@ -148,6 +148,25 @@ TEST(PlayerHeadlessDemo, ScriptedCameraAndOverlayMatchGolden) {
   expect_golden(dir / "demo_0005.png", "demo_overlay_rotated_0005.png");
 }
 
+// A click on the timeline seeks: clicking where frame 30 of 60 lies must give exactly the image
+// of frame 30 (overlay included: it shows the frame number and the marker).
+TEST(PlayerHeadlessDemo, TimelineClickSeeksToTheClickedFrame) {
+  const fs::path dir = fresh_dir();
+  // At 400x300 the timeline spans x 10..390 at y 284..290; frame f of 60 lies at 10 + 380 f / 59.
+  const std::string x = std::to_string(10.0 + 380.0 * 30.0 / 59.0);
+  RunResult clicked = run(player() + " --headless --demo --overlay --size 400x300 --frames 0:0 --script " +
+                              quote("0 click " + x + " 287") + " --out " + quote((dir / "clicked").string()),
+                          dir);
+  ASSERT_EQ(clicked.status, 0) << clicked.output;
+  RunResult direct = run(player() + " --headless --demo --overlay --size 400x300 --frames 30:30 --out " +
+                             quote((dir / "direct").string()),
+                         dir);
+  ASSERT_EQ(direct.status, 0) << direct.output;
+  const CompareResult result = compare_images(load(dir / "direct" / "demo_0030.png"), load(dir / "clicked" / "demo_0000.png"), 0);
+  ASSERT_TRUE(result.same_size);
+  EXPECT_EQ(result.differing, 0u);
+}
+
 TEST(PlayerHeadlessDemo, EveryFrameOfEveryClipStaysFramed) {
   const fs::path dir = fresh_dir();
   for (const char* clip : {"0", "1"}) {
@@ -235,7 +254,8 @@ TEST(PlayerHeadlessSample, ContactSheetHasARowPerPlaylistEntry) {
 }
 
 // The window: swapchain, input through the script (play, step, rotate, zoom, quality, points,
-// help, resize: a swapchain rebuild, switching playlist entries and clips), clean exit.
+// help, a click on the playlist, resize: a swapchain rebuild, switching playlist entries and
+// clips), clean exit.
 TEST(PlayerWindow, ScriptedSessionUnderXvfbExitsCleanly) {
   if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
   const fs::path dir = fresh_dir();
@@ -247,7 +267,7 @@ TEST(PlayerWindow, ScriptedSessionUnderXvfbExitsCleanly) {
   }
   const std::string script =
       "0 play; 5 pause; 6 step +1; 7 step -1; 8 rotate 40 15; 9 zoom 0.8; 10 play; 12 quality; 14 points; "
-      "16 help; 18 resize 500 360; 22 next-entry; 26 faster; 28 next-clip; 30 reset-view; 32 points off; "
+      "16 help; 17 click 520 35; 18 resize 500 360; 22 next-entry; 26 faster; 28 next-clip; 30 reset-view; 32 points off; "
       "34 prev-entry; 38 entry 1; 40 quit";
   RunResult r = run("xvfb-run -a -s '-screen 0 1024x768x24' " + player() + " --size 640x480 --max-frames 200 --script " +
                         quote(script) + " " + entries,
@@ -281,6 +301,14 @@ TEST(PlayerCommandLine, BadInputFailsWithAMessage) {
   std::ofstream(dir / "garbage.cmp") << "this is not a cmp file";
   RunResult garbage = run(player() + " --headless --out " + quote(dir.string()) + " " + quote((dir / "garbage.cmp").string()), dir);
   EXPECT_EQ(garbage.status, 1) << garbage.output;
+}
+
+// The "no validation message" checks above can fail: one invalid call makes the run fail.
+TEST(PlayerCommandLine, ValidationMessagesFailTheRun) {
+  const fs::path dir = fresh_dir();
+  RunResult r = run(player() + " --headless --demo --provoke-validation-error --out " + quote(dir.string()), dir);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("validation message"), std::string::npos) << r.output;
 }
 
 TEST(PlayerScript, ParsesTimedCommandsInFrameOrder) {
