@@ -1,0 +1,262 @@
+// A whole asset through the real codecs: built with build_asset, opened (memory and mmap), its
+// topology, render attributes, materials and segments decoded back as the cooker meant them.
+#include <coddyac/asset.h>
+#include <coddyac/cooker/connectivity_encoder.h>
+#include <coddyac/cooker/container_writer.h>
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace coddyac {
+namespace {
+
+constexpr uint32_t kColumns = 7, kRows = 5, kSeamColumn = 3;
+
+struct Fixture {
+  std::vector<uint32_t> triangles;  // over welded vertices, source order
+  cooker::AssetContents contents;
+  std::vector<float> frames;        // all frames, welded vertices
+  uint32_t frame_count = 20;
+  std::vector<double> max_error;    // per segment, as the geometry encoder measured it
+};
+
+// A grid whose column kSeamColumn is a UV seam (two render vertices per welded vertex there),
+// rows < 2 in material 0 and the rest in material 1.
+uint32_t material_of(const uint32_t* t) { return std::min({t[0], t[1], t[2]}) / kColumns < 2 ? 0u : 1u; }
+bool right_of_seam(const uint32_t* t) {
+  return std::max({t[0] % kColumns, t[1] % kColumns, t[2] % kColumns}) > kSeamColumn;
+}
+
+Fixture make_fixture() {
+  Fixture fx;
+  const uint32_t V = kColumns * kRows;
+  for (uint32_t y = 0; y + 1 < kRows; ++y) {
+    for (uint32_t x = 0; x + 1 < kColumns; ++x) {
+      uint32_t a = y * kColumns + x, b = a + 1, c = a + kColumns + 1, d = a + kColumns;
+      fx.triangles.insert(fx.triangles.end(), {a, b, c, a, c, d});
+    }
+  }
+  cooker::AssetContents& c = fx.contents;
+  // Render vertices: each welded vertex once, then the seam copies (first-appearance numbering).
+  std::vector<uint32_t> seam_copy(V, ~0u);
+  for (uint32_t v = 0; v < V; ++v) {
+    c.render_to_vertex.push_back(v);
+    c.texcoords.insert(c.texcoords.end(), {float(v % kColumns) / kColumns, float(v / kColumns) / kRows});
+  }
+  for (uint32_t v = kSeamColumn; v < V; v += kColumns) {
+    seam_copy[v] = uint32_t(c.render_to_vertex.size());
+    c.render_to_vertex.push_back(v);
+    c.texcoords.insert(c.texcoords.end(), {1.0f, float(v / kColumns) / kRows});
+  }
+  // Source vertices: every render vertex, and vertex 0 twice (a duplicate in the source).
+  for (uint32_t r = 0; r < c.render_to_vertex.size(); ++r) c.source_to_render.push_back(r);
+  c.source_to_render.push_back(0);
+
+  auto connectivity = cooker::encode_connectivity(fx.triangles, V);
+  EXPECT_TRUE(connectivity.ok());
+  c.connectivity_bytes = *connectivity;
+  auto decoded = decode_connectivity(c.connectivity_bytes);
+  EXPECT_TRUE(decoded.ok());
+  c.connectivity = *decoded;
+  for (uint32_t t = 0; t < c.connectivity.triangle_count(); ++t) {
+    uint32_t welded[3];
+    for (int k = 0; k < 3; ++k) welded[k] = c.connectivity.input_vertex[c.connectivity.triangles[t * 3 + k]];
+    for (int k = 0; k < 3; ++k) {
+      bool copy = right_of_seam(welded) && seam_copy[welded[k]] != ~0u;
+      c.corner_render.push_back(copy ? seam_copy[welded[k]] : welded[k]);
+    }
+    c.triangle_material.push_back(material_of(welded));
+  }
+  c.materials = {Material{"top", {1, 0, 0, 1}, 0}, Material{"bottom", {0, 0, 1, 1}, -1}};
+  c.images = {Image{"checker.png", "image/png", {0x89, 'P', 'N', 'G', 1, 2, 3}}};
+
+  // Two segments of a rippling grid.
+  for (uint32_t f = 0; f < fx.frame_count; ++f) {
+    for (uint32_t v = 0; v < V; ++v) {
+      float x = float(v % kColumns), y = float(v / kColumns);
+      fx.frames.insert(fx.frames.end(), {x, y, 0.5f * std::sin(0.7f * x + 0.3f * f) * std::cos(0.5f * y - 0.2f * f)});
+    }
+  }
+  c.clips = {ClipInfo{"ripple", 25.0f, fx.frame_count, 0, 2, {0, 0, -0.5f}, {6, 4, 0.5f}}};
+  uint32_t split = 12;
+  for (uint32_t s = 0; s < 2; ++s) {
+    uint32_t first = s == 0 ? 0 : split, count = s == 0 ? split : fx.frame_count - split;
+    cooker::SegmentFrames frames{V, count, std::span<const float>(fx.frames).subspan(size_t(first) * V * 3, size_t(count) * V * 3)};
+    cooker::GeometryParams params;
+    params.basis_count = 8;
+    auto geometry = cooker::encode_geometry(frames, c.connectivity, params);
+    EXPECT_TRUE(geometry.ok()) << geometry.error().describe();
+    c.segments.push_back(SegmentInfo{0, first, count, geometry->params.basis_count, 0});
+    c.segment_bytes.push_back(geometry->bytes);
+    fx.max_error.push_back(geometry->max_error);
+  }
+  return fx;
+}
+
+std::vector<std::array<uint32_t, 3>> canonical_sorted(std::span<const uint32_t> triangles) {
+  std::vector<std::array<uint32_t, 3>> out;
+  for (size_t t = 0; t < triangles.size(); t += 3) {
+    std::array<uint32_t, 3> best{triangles[t], triangles[t + 1], triangles[t + 2]};
+    for (int r = 1; r < 3; ++r) best = std::min(best, {triangles[t + r], triangles[t + (r + 1) % 3], triangles[t + (r + 2) % 3]});
+    out.push_back(best);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Property: everything the cooker put in comes back: counts, clips, segments, render triangles
+// (same oriented triangles over the same render vertices), contiguous material ranges, texcoords,
+// maps, images; segments decode to frames close to the input.
+TEST(AssetRoundTrip, EverythingComesBack) {
+  Fixture fx = make_fixture();
+  auto bytes = cooker::build_asset(fx.contents);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().describe();
+  auto asset = Asset::open_memory(*bytes);
+  ASSERT_TRUE(asset.ok()) << asset.error().describe();
+  const cooker::AssetContents& c = fx.contents;
+  EXPECT_EQ(asset->vertex_count(), kColumns * kRows);
+  EXPECT_EQ(asset->render_vertex_count(), c.render_to_vertex.size());
+  EXPECT_EQ(asset->source_vertex_count(), c.source_to_render.size());
+  EXPECT_EQ(asset->triangle_count(), fx.triangles.size() / 3);
+  ASSERT_EQ(asset->clips().size(), 1u);
+  EXPECT_EQ(asset->clips()[0].name, "ripple");
+  ASSERT_EQ(asset->segments().size(), 2u);
+  EXPECT_EQ(asset->segments()[1].compressed_bytes, c.segment_bytes[1].size());
+  auto where = asset->locate_frame(0, 15);
+  ASSERT_TRUE(where.ok());
+  EXPECT_EQ(where->segment, 1u);
+  EXPECT_EQ(where->frame_in_segment, 3u);
+  EXPECT_FALSE(asset->locate_frame(0, fx.frame_count).ok());
+  EXPECT_EQ(asset->find_clip("ripple"), 0);
+  EXPECT_EQ(asset->find_clip("walk"), -1);
+
+  auto topology = asset->decode_topology();
+  ASSERT_TRUE(topology.ok()) << topology.error().describe();
+  EXPECT_EQ(topology->render_to_vertex, c.render_to_vertex);
+  EXPECT_EQ(topology->source_to_render, c.source_to_render);
+  EXPECT_EQ(topology->texcoords, c.texcoords);
+  EXPECT_EQ(canonical_sorted(topology->triangles), canonical_sorted(fx.triangles));
+  // Expected render triangles, from the source triangles with the seam rule.
+  std::vector<uint32_t> expected_render;
+  for (size_t t = 0; t < fx.triangles.size(); t += 3) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = fx.triangles[t + k];
+      bool copy = right_of_seam(&fx.triangles[t]) && v % kColumns == kSeamColumn;
+      expected_render.push_back(copy ? kColumns * kRows + v / kColumns : v);
+    }
+  }
+  EXPECT_EQ(canonical_sorted(topology->render_triangles), canonical_sorted(expected_render));
+  // Material ranges are contiguous, cover every triangle, and hold that material's triangles.
+  ASSERT_EQ(topology->material_ranges.size(), 2u);
+  uint32_t next = 0;
+  for (const MaterialRange& range : topology->material_ranges) {
+    EXPECT_EQ(range.first_triangle, next);
+    next += range.triangle_count;
+    for (uint32_t t = range.first_triangle; t < range.first_triangle + range.triangle_count; ++t) {
+      uint32_t welded[3];
+      for (int k = 0; k < 3; ++k) welded[k] = topology->render_to_vertex[topology->render_triangles[t * 3 + k]];
+      EXPECT_EQ(material_of(welded), range.material);
+    }
+  }
+  EXPECT_EQ(next, asset->triangle_count());
+  ASSERT_EQ(topology->materials.size(), 2u);
+  EXPECT_EQ(topology->materials[0].base_color_image, 0);
+  ASSERT_EQ(topology->images.size(), 1u);
+  EXPECT_EQ(topology->images[0].encoded, c.images[0].encoded);
+  EXPECT_EQ(topology->images[0].mime_type, "image/png");
+
+  const uint32_t V = kColumns * kRows;
+  std::vector<float> positions(size_t(V) * 3), source_positions(size_t(asset->source_vertex_count()) * 3);
+  for (uint32_t s = 0; s < 2; ++s) {
+    auto segment = asset->decode_segment(s, *topology);
+    ASSERT_TRUE(segment.ok()) << segment.error().describe();
+    const SegmentInfo& info = asset->segments()[s];
+    for (uint32_t f = 0; f < info.frame_count; ++f) {
+      ASSERT_TRUE(reconstruct_vertex_positions(*segment, f, positions).ok());
+      ASSERT_TRUE(reconstruct_source_positions(*topology, *segment, f, source_positions).ok());
+      const float* original = fx.frames.data() + size_t(info.first_frame + f) * V * 3;
+      // What the asset decodes is what the encoder measured: no vertex further than its max error.
+      for (uint32_t v = 0; v < V; ++v) {
+        double e = 0;
+        for (int k = 0; k < 3; ++k) e += std::pow(double(positions[v * 3 + k]) - original[v * 3 + k], 2);
+        EXPECT_LE(std::sqrt(e), fx.max_error[s] * (1 + 1e-6) + 1e-6) << s << " " << f << " " << v;
+      }
+      // Source vertex order: the last source vertex duplicates vertex 0.
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(source_positions[source_positions.size() - 3 + size_t(k)], positions[size_t(k)]);
+    }
+  }
+  EXPECT_FALSE(asset->decode_segment(2, *topology).ok());
+  Topology other = *topology;
+  other.vertex_count += 1;
+  EXPECT_FALSE(asset->decode_segment(0, other).ok());
+}
+
+// Property: open_file (memory-mapped) sees the same asset as open_memory, and the file written
+// atomically leaves no temporary behind.
+TEST(AssetRoundTrip, MappedFileMatchesMemory) {
+  Fixture fx = make_fixture();
+  auto bytes = cooker::build_asset(fx.contents);
+  ASSERT_TRUE(bytes.ok());
+  std::filesystem::path dir = std::filesystem::temp_directory_path() / ("coddyac_asset_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::filesystem::path path = dir / "grid.cmp";
+  ASSERT_TRUE(cooker::write_file_atomically(path.string(), *bytes).ok());
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  auto mapped = Asset::open_file(path.string());
+  ASSERT_TRUE(mapped.ok()) << mapped.error().describe();
+  EXPECT_EQ(mapped->file_size(), bytes->size());
+  auto topology = mapped->decode_topology();
+  ASSERT_TRUE(topology.ok());
+  auto segment = mapped->decode_segment(1, *topology);
+  ASSERT_TRUE(segment.ok());
+  auto from_memory = Asset::open_memory(*bytes);
+  ASSERT_TRUE(from_memory.ok());
+  auto memory_segment = from_memory->decode_segment(1, *topology);
+  ASSERT_TRUE(memory_segment.ok());
+  EXPECT_EQ(segment->coefficients, memory_segment->coefficients);
+  EXPECT_EQ(segment->basis, memory_segment->basis);
+  EXPECT_FALSE(Asset::open_file((dir / "missing.cmp").string()).ok());
+  std::filesystem::remove_all(dir);
+}
+
+// Property: every single-byte change and every truncation of a real asset is refused at open.
+TEST(AssetRoundTrip, EveryByteChangeAndTruncationRefused) {
+  Fixture fx = make_fixture();
+  auto bytes = cooker::build_asset(fx.contents);
+  ASSERT_TRUE(bytes.ok());
+  const std::vector<uint8_t>& good = *bytes;
+  for (size_t i = 0; i < good.size(); ++i) {
+    std::vector<uint8_t> bad = good;
+    bad[i] ^= uint8_t(1u << (i % 8));
+    EXPECT_FALSE(Asset::open_memory(std::move(bad)).ok()) << "byte " << i;
+  }
+  for (size_t length = 0; length < good.size(); ++length) {
+    EXPECT_FALSE(Asset::open_memory(std::vector<uint8_t>(good.begin(), good.begin() + std::ptrdiff_t(length))).ok()) << length;
+  }
+}
+
+// Property: build_asset refuses parts that do not fit together instead of writing a bad file.
+TEST(AssetRoundTrip, InconsistentPartsRefused) {
+  Fixture fx = make_fixture();
+  cooker::AssetContents bad = fx.contents;
+  bad.corner_render[4] = uint32_t(bad.render_to_vertex.size());  // not a render vertex
+  EXPECT_FALSE(cooker::build_asset(bad).ok());
+  bad = fx.contents;
+  bad.triangle_material[0] = 7;
+  EXPECT_FALSE(cooker::build_asset(bad).ok());
+  bad = fx.contents;
+  bad.segments[1].first_frame = 11;  // segments overlap
+  EXPECT_FALSE(cooker::build_asset(bad).ok());
+  bad = fx.contents;
+  std::swap(bad.render_to_vertex[0], bad.render_to_vertex[1]);  // not first-appearance order
+  EXPECT_FALSE(cooker::build_asset(bad).ok());
+}
+
+}  // namespace
+}  // namespace coddyac
