@@ -237,6 +237,26 @@ TEST(PlayerHeadlessSample, CookedSampleFramesMatchGoldensAndStayFramed) {
   EXPECT_GT(checked, 1);
 }
 
+// Quality level 3 reconstructs with K >> 3 bases: a cheaper, visibly different frame that is
+// still in view.
+TEST(PlayerHeadlessSample, LowerQualityUsesFewerBases) {
+  const fs::path dir = fresh_dir();
+  const fs::path cmp = cooked_sample(dir);
+  SKIP_WITHOUT_SAMPLE(cmp);
+  for (const char* quality : {"0", "3"}) {
+    RunResult r = run(player() + " --headless --size 256x256 --frames 40:40 --quality " + quality + " --out " +
+                          quote((dir / quality).string()) + " " + quote(cmp.string()),
+                      dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  const RgbaImage full = load(dir / "0" / "sample_0040.png"), cheap = load(dir / "3" / "sample_0040.png");
+  const CompareResult result = compare_images(full, cheap, kChannelThreshold);
+  ASSERT_TRUE(result.same_size);
+  EXPECT_GT(result.fraction(), 0.002) << result.differing << " of " << result.total;
+  std::printf("quality 3 vs 0: %.2f%% of the pixels differ\n", 100.0 * result.fraction());
+  EXPECT_FALSE(coverage(cheap).touches_border);
+}
+
 TEST(PlayerHeadlessSample, ContactSheetHasARowPerPlaylistEntry) {
   const fs::path dir = fresh_dir();
   const fs::path cmp = cooked_sample(dir);
