@@ -197,6 +197,8 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   }
   std::vector<uint32_t> order;
   order.reserve(real_triangles);
+  // Without hole fans every triangle follows its gate triangle: traversal order as it is.
+  const bool has_hole_fans = real_triangles != triangles;
   std::vector<uint32_t> release;
   auto put_out = [&](uint32_t t) {
     state[t] = kOut;
@@ -216,7 +218,7 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     }
   };
   const std::vector<uint32_t>& runs = builder.run_starts();
-  for (size_t r = 0; r < runs.size(); ++r) {
+  for (size_t r = 0; r < runs.size() && has_hole_fans; ++r) {
     const uint32_t begin = runs[r];
     const uint32_t end = r + 1 < runs.size() ? runs[r + 1] : triangles;
     bool started = false;
@@ -238,7 +240,9 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
 
   DecodedConnectivity out;
   out.input_vertex_count = input_vertices;
+  out.triangles.resize(size_t(real_triangles) * 3);
   out.triangles.reserve((size_t(real_triangles) + degenerates) * 3);
+  out.input_vertex.reserve(vertex_count);
   std::vector<uint32_t> decoded_of_vertex(vertex_count, kUnset);
   auto decoded_id = [&](uint32_t v) {
     if (decoded_of_vertex[v] == kUnset) {
@@ -247,11 +251,17 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     }
     return decoded_of_vertex[v];
   };
-  for (uint32_t t : order) {
+  uint32_t* written = out.triangles.data();
+  auto write_triangle = [&](uint32_t t) {
     const uint32_t* v = &vertex_of_corner[size_t(t) * 3];
-    out.triangles.push_back(decoded_id(v[1]));
-    out.triangles.push_back(decoded_id(v[2]));
-    out.triangles.push_back(decoded_id(v[0]));
+    *written++ = decoded_id(v[1]);
+    *written++ = decoded_id(v[2]);
+    *written++ = decoded_id(v[0]);
+  };
+  if (has_hole_fans) {
+    for (uint32_t t : order) write_triangle(t);
+  } else {
+    for (uint32_t t = 0; t < triangles; ++t) write_triangle(t);
   }
   // Vertices of the corner table seen only in hole fans (corrupt input only) still get an id.
   for (uint32_t v = 0; v < vertex_count; ++v) {

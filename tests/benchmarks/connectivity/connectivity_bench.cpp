@@ -1,5 +1,5 @@
 // Connectivity codec benchmark: bits per triangle (total, traversal only, vertex map) and encode /
-// decode speed on one core, on the chicken and horse rest meshes (when ../shared/assets is there)
+// decode speed on one core (thread CPU time, best of several runs), on the chicken and horse rest meshes (when ../shared/assets is there)
 // and on a generated 200k-triangle sphere with holes. Prints a table; asserts nothing.
 #include "common/test_assets.h"
 #include "connectivity/connectivity_test_support.h"
@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -33,8 +33,11 @@ Mesh load_rest_mesh(const std::string& folder, const std::string& name) {
   return mesh;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+// CPU time of this thread: the speed of one core even when the machine is shared.
+double thread_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return double(now.tv_sec) + double(now.tv_nsec) * 1e-9;
 }
 
 void run(const char* label, const Mesh& mesh) {
@@ -48,9 +51,9 @@ void run(const char* label, const Mesh& mesh) {
   double best_encode = 1e30, best_decode = 1e30;
   int repeats = std::max(3, int(2'000'000 / std::max(1u, mesh.triangle_count())));
   for (int i = 0; i < repeats; ++i) {
-    auto start = std::chrono::steady_clock::now();
+    const double start = thread_seconds();
     auto encoded = coddyac::cooker::encode_connectivity(mesh.triangles, mesh.vertex_count, &stats);
-    best_encode = std::min(best_encode, seconds_since(start));
+    best_encode = std::min(best_encode, thread_seconds() - start);
     if (!encoded.ok()) {
       std::printf("%-22s encode failed: %s\n", label, encoded.error().describe().c_str());
       return;
@@ -59,9 +62,9 @@ void run(const char* label, const Mesh& mesh) {
   }
   bool exact = false;
   for (int i = 0; i < repeats; ++i) {
-    auto start = std::chrono::steady_clock::now();
+    const double start = thread_seconds();
     auto decoded = coddyac::decode_connectivity(bytes);
-    best_decode = std::min(best_decode, seconds_since(start));
+    best_decode = std::min(best_decode, thread_seconds() - start);
     if (!decoded.ok()) {
       std::printf("%-22s decode failed: %s\n", label, decoded.error().describe().c_str());
       return;
