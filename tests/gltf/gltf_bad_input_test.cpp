@@ -107,9 +107,9 @@ TEST(GltfBadInput, BufferShorterThanDeclared) {
   TempDir dir;
   ValidFile file;
   const std::string path = file.write(dir);
-  std::vector<uint8_t> bin = file.writer.bin();
-  bin.resize(bin.size() - 8);
-  test::write_bytes(dir.file("data.bin"), bin);
+  const std::vector<uint8_t>& bin = file.writer.bin();
+  ASSERT_GT(bin.size(), 8u);
+  test::write_bytes(dir.file("data.bin"), std::vector<uint8_t>(bin.begin(), bin.end() - 8));
   expect_error(path, {"data.bin"});
 }
 
