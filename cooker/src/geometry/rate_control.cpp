@@ -57,6 +57,7 @@ class Search {
     auto basis = quantize_basis(pca_, K, basis_step);
     auto coefficients = quantize_coefficients(pca_, K, coefficient_step);
     if (!basis || !coefficients) return std::nullopt;
+    K = basis->basis_count;
     ErrorTerms terms = basis_error_terms(pca_, *basis);
     std::vector<double> coefficient_terms = coefficient_error_terms(pca_, *coefficients);
     double error = pca_.tail_energy(K) + terms.mean;
@@ -144,7 +145,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   auto run = [&](const std::vector<std::pair<uint32_t, double>>& wanted) {
     std::vector<std::pair<uint32_t, double>> todo;
     for (const auto& w : wanted)
-      if (!evaluated.count(w) && std::find(todo.begin(), todo.end(), w) == todo.end()) todo.push_back(w);
+      if (w.first <= available && !evaluated.count(w) && std::find(todo.begin(), todo.end(), w) == todo.end()) todo.push_back(w);
     std::vector<Candidate> results(todo.size());
     parallel_for(todo.size(), threads, [&](size_t i) { results[i] = search.evaluate(todo[i].first, todo[i].second); });
     for (size_t i = 0; i < todo.size(); ++i) evaluated[todo[i]] = results[i];
