@@ -11,12 +11,16 @@ foreach(_lib coddyac_entropy coddyac_connectivity_decoder coddyac_geometry_decod
   endif()
 endforeach()
 set_target_properties(coddyac_runtime PROPERTIES EXPORT_NAME runtime)
+# The public headers use C++20 (std::span, designated initializers): consumers get the standard
+# through the targets instead of having to know it.
+target_compile_features(coddyac_runtime INTERFACE cxx_std_20)
 set(_install_targets ${_runtime_libs} coddyac_runtime)
 
 set(CODDYAC_EXPORT_VULKAN OFF)
 if(TARGET coddyac_vulkan)
   set(CODDYAC_EXPORT_VULKAN ON)
   set_target_properties(coddyac_vulkan PROPERTIES EXPORT_NAME vulkan)
+  target_compile_features(coddyac_vulkan PUBLIC cxx_std_20)
   list(APPEND _install_targets coddyac_vulkan)
   if(TARGET coddyac_shaders)
     list(APPEND _install_targets coddyac_shaders)  # build-only include dir; empty once installed
@@ -51,5 +55,35 @@ foreach(_lib coddyac_streaming coddyac_asset coddyac_geometry_decoder coddyac_co
     string(APPEND CODDYAC_PC_LIBS " -l${_lib}")
   endif()
 endforeach()
+# The .pc file finds its prefix from its own location (${pcfiledir}: <libdir>/pkgconfig).
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  message(FATAL_ERROR "coddyac.pc: an absolute CMAKE_INSTALL_LIBDIR is not supported")
+endif()
+set(CODDYAC_PC_RELATIVE_PREFIX "..")
+string(REGEX MATCHALL "[^/]+" _libdir_parts "${CMAKE_INSTALL_LIBDIR}")
+foreach(_part ${_libdir_parts})
+  string(APPEND CODDYAC_PC_RELATIVE_PREFIX "/..")
+endforeach()
+set(CODDYAC_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(CODDYAC_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
+else()
+  set(CODDYAC_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+endif()
 configure_file(cmake/coddyac.pc.in "${PROJECT_BINARY_DIR}/coddyac.pc" @ONLY)
 install(FILES "${PROJECT_BINARY_DIR}/coddyac.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# coddyac-vulkan.pc: the GPU module on top of coddyac.pc and the system's vulkan.pc.
+if(CODDYAC_EXPORT_VULKAN)
+  file(CONFIGURE OUTPUT "${PROJECT_BINARY_DIR}/coddyac-vulkan.pc" @ONLY CONTENT [=[
+prefix=${pcfiledir}/@CODDYAC_PC_RELATIVE_PREFIX@
+libdir=@CODDYAC_PC_LIBDIR@
+
+Name: coddyac-vulkan
+Description: Coddyac's Vulkan reconstruction module (Player, GpuAsset, GpuInstance)
+Version: @PROJECT_VERSION@
+Requires: coddyac = @PROJECT_VERSION@, vulkan
+Libs: -L${libdir} -lcoddyac_vulkan
+]=])
+  install(FILES "${PROJECT_BINARY_DIR}/coddyac-vulkan.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endif()
