@@ -5,9 +5,13 @@
 #include <coddyac/cooker/container_writer.h>
 #include <coddyac/cooker/geometry_encoder.h>
 
+#include "asset/container.h"
+#include "asset/crc32c.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -239,6 +243,73 @@ TEST(AssetRoundTrip, EveryByteChangeAndTruncationRefused) {
   for (size_t length = 0; length < good.size(); ++length) {
     EXPECT_FALSE(Asset::open_memory(std::vector<uint8_t>(good.begin(), good.begin() + std::ptrdiff_t(length))).ok()) << length;
   }
+}
+
+// Rewrites every checksum of a container so that damage inside a chunk gets past the checksums
+// and reaches the chunk decoders.
+void reseal(std::vector<uint8_t>& file) {
+  uint32_t chunk_count = 0;
+  std::memcpy(&chunk_count, file.data() + 20, 4);
+  for (uint32_t i = 0; i < chunk_count; ++i) {
+    uint8_t* entry = file.data() + format::kHeaderSize + i * format::kTocEntrySize;
+    uint64_t offset = 0, size = 0;
+    std::memcpy(&offset, entry + 8, 8);
+    std::memcpy(&size, entry + 16, 8);
+    uint32_t crc = format::crc32c(std::span(file).subspan(size_t(offset), size_t(size)));
+    std::memcpy(entry + 24, &crc, 4);
+  }
+  uint32_t toc_crc = format::crc32c(std::span(file).subspan(format::kHeaderSize, size_t(chunk_count) * format::kTocEntrySize));
+  std::memcpy(file.data() + 40, &toc_crc, 4);
+  uint32_t header_crc = format::crc32c(std::span(file).first(60));
+  std::memcpy(file.data() + 60, &header_crc, 4);
+}
+
+// Property: damage inside any chunk that passes the checksums (resealed) is either decoded into
+// a consistent asset or reported as an error; never a crash or an out-of-bounds read (this test
+// runs under AddressSanitizer in the sanitizer build).
+TEST(AssetRoundTrip, DamageBehindValidChecksumsIsSafe) {
+  Fixture fx = make_fixture();
+  auto bytes = cooker::build_asset(fx.contents);
+  ASSERT_TRUE(bytes.ok());
+  ASSERT_TRUE(Asset::open_memory(*bytes).ok());
+  std::vector<uint8_t> resealed = *bytes;
+  reseal(resealed);
+  ASSERT_EQ(resealed, *bytes);  // resealing a good file changes nothing
+  auto view = format::parse_container(*bytes);
+  ASSERT_TRUE(view.ok());
+  size_t refused = 0, accepted = 0;
+  for (const format::ChunkEntry& chunk : view->chunks) {
+    for (uint64_t i = 0; i < chunk.size; ++i) {
+      for (uint8_t flip : {uint8_t(0x01), uint8_t(0x40)}) {
+        std::vector<uint8_t> bad = *bytes;
+        bad[size_t(chunk.offset + i)] ^= flip;
+        reseal(bad);
+        auto asset = Asset::open_memory(std::move(bad));
+        if (!asset.ok()) {
+          ++refused;
+          continue;
+        }
+        auto topology = asset->decode_topology();
+        if (!topology.ok()) {
+          ++refused;
+          continue;
+        }
+        // A topology that decodes is consistent with the counts.
+        EXPECT_EQ(topology->render_triangles.size(), size_t(asset->triangle_count()) * 3);
+        for (uint32_t r : topology->render_triangles) EXPECT_LT(r, asset->render_vertex_count());
+        for (uint32_t v : topology->render_to_vertex) EXPECT_LT(v, asset->vertex_count());
+        for (uint32_t s = 0; s < asset->segments().size(); ++s) {
+          auto segment = asset->decode_segment(s, *topology);
+          if (segment.ok()) {
+            EXPECT_EQ(segment->vertex_count, asset->vertex_count());
+          }
+        }
+        ++accepted;
+      }
+    }
+  }
+  EXPECT_GT(refused, 0u);
+  std::printf("damaged chunks: %zu refused, %zu decoded (e.g. changed floats)\n", refused, accepted);
 }
 
 // Property: build_asset refuses parts that do not fit together instead of writing a bad file.

@@ -14,11 +14,24 @@
 #include <random>
 
 // Records the largest single allocation, so a test can show that a hostile count was refused
-// before anything of its size was allocated.
+// before anything of its size was allocated. Under AddressSanitizer the sanitizer's allocator
+// stays in place (it aborts on huge allocations itself, which fails the test just as well).
+#if defined(__SANITIZE_ADDRESS__)
+#define CODDYAC_TRACK_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CODDYAC_TRACK_ALLOCATIONS 0
+#endif
+#endif
+#ifndef CODDYAC_TRACK_ALLOCATIONS
+#define CODDYAC_TRACK_ALLOCATIONS 1
+#endif
+
 namespace {
 std::atomic<size_t> g_largest_allocation{0};
 }  // namespace
 
+#if CODDYAC_TRACK_ALLOCATIONS
 void* operator new(size_t size) {
   size_t seen = g_largest_allocation.load(std::memory_order_relaxed);
   while (size > seen && !g_largest_allocation.compare_exchange_weak(seen, size)) {
@@ -32,6 +45,7 @@ void* operator new(size_t size) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
+#endif
 
 namespace coddyac {
 namespace {
