@@ -25,7 +25,7 @@ constexpr const char* kTool = "coddyac-cook";
 constexpr const char* kUsage =
     "usage: coddyac-cook INPUT -o OUT.cmp [options]\n"
     "  INPUT: a directory of per-frame .obj files (natural numeric order) or a .gltf/.glb file\n"
-    "  --error PCT          target KG error in percent per segment (default 0.5)\n"
+    "  --error PCT          target KG error in percent over the whole asset (default 0.2)\n"
     "  --bases K            explicit number of PCA bases instead of a target error, with\n"
     "    --coef-step D      coefficient quantization step, relative to the segment's size (default 1/4096)\n"
     "    --basis-step Q     basis and mean quantization step, relative (default 1/4096)\n"
@@ -41,7 +41,7 @@ constexpr const char* kUsage =
 struct Arguments {
   std::string input, output, stats, dump_frames;
   bool have_error = false, have_bases = false, have_coef = false, have_basis = false, quiet = false;
-  double error = 0.5;
+  double error = 0.2;
   cooker::GeometryParams params;
   uint32_t segment_frames = 0, threads = 1;
   float fps = 30.0f;

@@ -358,12 +358,14 @@ TEST_F(SequenceTest, Cow) {
   EXPECT_LE(last_kg_, 0.5 * 1.0001);
 }
 // Property: a textured, skinned glTF cooks and decodes in its source vertex order within the
-// error the stats report; its UV seams give more render than welded vertices, and the image is
+// error the stats report, which meets the target over source vertices although UV seams weigh
+// some welded vertices more; its seams give more render than welded vertices, and the image is
 // embedded.
 TEST_F(ToolsTest, GltfCesiumMan) {
   const std::string relative = "gltf-CesiumMan/glTF-Binary/CesiumMan.glb";
   if (!coddyac::test::has_asset(relative)) GTEST_SKIP() << coddyac::test::missing_asset_message(relative);
   cook_and_check(coddyac::test::assets_dir() / relative, {"--error", "0.5"}, 3273, 61);
+  EXPECT_LE(last_kg_, 0.5 * 1.0001);
   EXPECT_GT(json_field(last_json_, "render_vertices"), json_field(last_json_, "welded_vertices"));
   EXPECT_GT(json_field(last_json_, "bytes_images"), 0);
   ToolRun info = run(CODDYAC_INFO_TOOL, {(dir_ / "out.cmp").string()});

@@ -114,6 +114,48 @@ Result<void> verify(const std::vector<uint8_t>& bytes, const SourceAnimation& an
   return {};
 }
 
+// Encodes every segment (each with its own basis) at `target_kg_error_percent` (or the explicit
+// parameters), replacing what `contents` and `stats` held of an earlier attempt.
+Result<void> encode_segments(const SourceAnimation& animation, const PreparedMesh& mesh,
+                             const std::vector<SegmentPlan>& plan, const CookOptions& options,
+                             double target_kg_error_percent, AssetContents& contents, CookStats& stats) {
+  contents.segments.clear();
+  contents.segment_bytes.clear();
+  stats.segments.clear();
+  stats.max_bases = 0;
+  stats.bytes_geometry = 0;
+  GeometryEncodeOptions geometry_options;
+  geometry_options.threads = std::max(1u, options.threads);
+  for (size_t s = 0; s < plan.size(); ++s) {
+    const SegmentPlan& p = plan[s];
+    if (options.progress) options.progress("geometry", uint32_t(s), uint32_t(plan.size()));
+    std::vector<float> positions = welded_frames(animation, mesh, p.global_frame, p.frame_count);
+    SegmentFrames frames{mesh.vertex_count, p.frame_count, positions};
+    auto encoded = options.explicit_parameters
+                       ? encode_geometry(frames, contents.connectivity, options.parameters, geometry_options)
+                       : encode_geometry_for_error(frames, contents.connectivity, target_kg_error_percent,
+                                                   geometry_options);
+    if (!encoded) {
+      return make_error(encoded.error().code, "clip '" + animation.clips[p.clip].name + "', segment at frame " +
+                                                  std::to_string(p.first_frame) + ": " + encoded.error().message);
+    }
+    SegmentInfo info;
+    info.clip = p.clip;
+    info.first_frame = p.first_frame;
+    info.frame_count = p.frame_count;
+    info.basis_count = encoded->params.basis_count;
+    info.compressed_bytes = encoded->bytes.size();
+    contents.segments.push_back(info);
+    stats.segments.push_back(SegmentStats{p.clip, p.first_frame, p.frame_count, info.basis_count,
+                                          encoded->bytes.size(), encoded->kg_error_percent});
+    stats.max_bases = std::max(stats.max_bases, info.basis_count);
+    stats.bytes_geometry += encoded->bytes.size();
+    contents.segment_bytes.push_back(std::move(encoded->bytes));
+  }
+  if (options.progress) options.progress("geometry", uint32_t(plan.size()), uint32_t(plan.size()));
+  return {};
+}
+
 }  // namespace
 
 Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOptions& options) {
@@ -181,35 +223,7 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
 
   // Geometry, segment by segment (each with its own basis), in playback order.
   std::vector<SegmentPlan> plan = plan_segments(animation, options.segment_frames);
-  GeometryEncodeOptions geometry_options;
-  geometry_options.threads = std::max(1u, options.threads);
-  for (size_t s = 0; s < plan.size(); ++s) {
-    const SegmentPlan& p = plan[s];
-    if (options.progress) options.progress("geometry", uint32_t(s), uint32_t(plan.size()));
-    std::vector<float> positions = welded_frames(animation, mesh, p.global_frame, p.frame_count);
-    SegmentFrames frames{mesh.vertex_count, p.frame_count, positions};
-    auto encoded = options.explicit_parameters
-                       ? encode_geometry(frames, contents.connectivity, options.parameters, geometry_options)
-                       : encode_geometry_for_error(frames, contents.connectivity, options.target_kg_error_percent,
-                                                   geometry_options);
-    if (!encoded) {
-      return make_error(encoded.error().code, "clip '" + animation.clips[p.clip].name + "', segment at frame " +
-                                                  std::to_string(p.first_frame) + ": " + encoded.error().message);
-    }
-    SegmentInfo info;
-    info.clip = p.clip;
-    info.first_frame = p.first_frame;
-    info.frame_count = p.frame_count;
-    info.basis_count = encoded->params.basis_count;
-    info.compressed_bytes = encoded->bytes.size();
-    contents.segments.push_back(info);
-    stats.segments.push_back(SegmentStats{p.clip, p.first_frame, p.frame_count, info.basis_count,
-                                          encoded->bytes.size(), encoded->kg_error_percent});
-    stats.max_bases = std::max(stats.max_bases, info.basis_count);
-    stats.bytes_geometry += encoded->bytes.size();
-    contents.segment_bytes.push_back(std::move(encoded->bytes));
-  }
-  if (options.progress) options.progress("geometry", uint32_t(plan.size()), uint32_t(plan.size()));
+  CODDYAC_TRY(encode_segments(animation, mesh, plan, options, options.target_kg_error_percent, contents, stats));
 
   // Clips with their bounds over all frames (source positions).
   uint32_t global = 0, next_segment = 0;
@@ -235,17 +249,27 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
     contents.clips.push_back(std::move(clip));
   }
 
-  auto bytes = build_asset(contents);
-  if (!bytes) return make_error(ErrorCode::internal, "laying out the asset: " + bytes.error().message);
-
+  // The geometry encoder meets its target per segment over welded vertices; the promise is over
+  // the whole asset in source vertices (seam duplicates weigh more). When the measured error is
+  // above the target, encode again with the target scaled down by the overshoot.
   CookResult result;
-  result.bytes = std::move(bytes.value());
-  stats.bytes_total = result.bytes.size();
-  stats.bytes_connectivity = contents.connectivity_bytes.size();
-  stats.bits_per_frame_vertex = double(stats.bytes_total) * 8.0 / (double(stats.source_vertices) * stats.frames);
-  stats.connectivity_bits_per_triangle =
-      stats.triangles ? double(stats.bytes_connectivity) * 8.0 / stats.triangles : 0.0;
-  CODDYAC_TRY(verify(result.bytes, animation, mesh, stats, options));
+  double segment_target = options.target_kg_error_percent;
+  constexpr int kMaxAttempts = 4;
+  for (int attempt = 1;; ++attempt) {
+    auto bytes = build_asset(contents);
+    if (!bytes) return make_error(ErrorCode::internal, "laying out the asset: " + bytes.error().message);
+    result.bytes = std::move(bytes.value());
+    stats.bytes_total = result.bytes.size();
+    stats.bytes_connectivity = contents.connectivity_bytes.size();
+    stats.bits_per_frame_vertex = double(stats.bytes_total) * 8.0 / (double(stats.source_vertices) * stats.frames);
+    stats.connectivity_bits_per_triangle =
+        stats.triangles ? double(stats.bytes_connectivity) * 8.0 / stats.triangles : 0.0;
+    CODDYAC_TRY(verify(result.bytes, animation, mesh, stats, options));
+    const bool over_target = !options.explicit_parameters && stats.kg_error_percent > options.target_kg_error_percent;
+    if (!over_target || attempt == kMaxAttempts) break;
+    segment_target *= 0.995 * options.target_kg_error_percent / stats.kg_error_percent;
+    CODDYAC_TRY(encode_segments(animation, mesh, plan, options, segment_target, contents, stats));
+  }
   result.stats = std::move(stats);
   return result;
 }

@@ -14,9 +14,10 @@
 namespace coddyac::cooker {
 
 struct CookOptions {
-  // Rate: a target KG error per segment (default), or explicit PCA/quantization parameters.
+  // Rate: a target KG error (default), or explicit PCA/quantization parameters. The target holds
+  // for the whole asset, measured in source vertices by decoding the written file.
   bool explicit_parameters = false;
-  double target_kg_error_percent = 0.5;
+  double target_kg_error_percent = 0.2;
   GeometryParams parameters;          // used when explicit_parameters
   uint32_t segment_frames = 0;        // frames per segment (0: one segment per clip)
   uint32_t threads = 1;
