@@ -26,8 +26,11 @@ if(TARGET coddyac-host-engine AND TARGET coddyac-make-sample AND TARGET coddyac-
       "-DMAKE_SAMPLE=$<TARGET_FILE:coddyac-make-sample>" "-DCOOK=$<TARGET_FILE:coddyac-cook>"
       "-DHOST_ENGINE=$<TARGET_FILE:coddyac-host-engine>" "-DWORK=${_work}/host_engine"
       -P "${CMAKE_CURRENT_SOURCE_DIR}/host_engine_test.cmake")
+  # Synchronization validation is enabled as well, for the hazards it tracks (within a command
+  # buffer: Coddyac's compute writes against the engine's vertex fetch).
   set_tests_properties(integration_host_engine PROPERTIES
-    LABELS "integration;gpu" TIMEOUT 300 ENVIRONMENT "${_gpu_environment}")
+    LABELS "integration;gpu" TIMEOUT 300
+    ENVIRONMENT "${_gpu_environment};VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT")
 endif()
 
 # The installed package is only complete with the tools and the Vulkan module.
