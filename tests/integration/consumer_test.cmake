@@ -4,7 +4,7 @@
 #   1. it configures and builds with the installed package only (not the build tree);
 #   2. a second build has no work to do (`ninja -n -d explain`);
 #   3. the cooked files are byte-identical to a direct coddyac-cook run with the same options;
-#   4. touching one asset's input re-cooks that asset only, and nothing is relinked;
+#   4. touching one asset's input (or adding a frame) re-cooks that asset only, nothing is relinked;
 #   5. changing OPTIONS re-cooks every asset (and only the assets), again equal to direct runs;
 #   6. the programs it built run: asset_check decodes like coddyac-decode, the host engine draws.
 #   -DPREFIX=<install prefix> -DSOURCE_DIR=<project root> -DWORK=<scratch dir> -DNINJA=<ninja>
@@ -100,6 +100,15 @@ if(NOT _cooks EQUAL 1 OR NOT _out MATCHES "Cooking flag\\.cmp" OR _out MATCHES "
   message(FATAL_ERROR "touching one frame of flag should re-cook flag.cmp only:\n${_out}")
 endif()
 run("${NINJA}" -C "${_build}")
+# A new frame in the folder: CMake re-runs (the folder is a configure dependency), the new frame
+# becomes an input and flag.cmp is re-cooked, the other asset is not.
+list(GET _frames -1 _last_frame)
+file(COPY_FILE "${_last_frame}" "${_first}/0024.obj")
+run("${NINJA}" -C "${_build}")
+count_matches(_cooks "Cooking [^\n]*\\.cmp" "${RUN_OUTPUT}")
+if(NOT RUN_OUTPUT MATCHES "Re-running CMake" OR NOT _cooks EQUAL 1 OR NOT RUN_OUTPUT MATCHES "Cooking flag\\.cmp")
+  message(FATAL_ERROR "a new frame should re-run CMake and re-cook flag.cmp only:\n${RUN_OUTPUT}")
+endif()
 # A .gltf's external buffer is an input of its rule too.
 file(GLOB _buffers "${WORK}/assets/gltf/*.bin")
 if(_buffers)
