@@ -13,6 +13,7 @@
 #include "seed_meshes.h"
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -167,7 +168,10 @@ void gltf_seeds() {
     const int indices = w.u32({0, 1, 2, 1, 3, 2}, "SCALAR");
     const int target0 = w.floats({0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 1}, "VEC3");
     const int sparse_indices = w.view({1, 0, 2, 0});
-    const int sparse_values = w.floats({0, 2, 0, 0, 0, 4}, "VEC3");
+    const float sparse_floats[6] = {0, 2, 0, 0, 0, 4};
+    std::vector<uint8_t> sparse_bytes(sizeof(sparse_floats));
+    std::memcpy(sparse_bytes.data(), sparse_floats, sizeof(sparse_floats));
+    const int sparse_values = w.view(sparse_bytes);
     const int target1 = w.accessor_json("{\"componentType\":5126,\"count\":4,\"type\":\"VEC3\",\"sparse\":{\"count\":2,"
                                         "\"indices\":{\"bufferView\":" + n(sparse_indices) + ",\"componentType\":5123},"
                                         "\"values\":{\"bufferView\":" + n(sparse_values) + "}}}");
