@@ -18,8 +18,11 @@ using namespace coddyac;
 
 constexpr const char* kTool = "coddyac-decode";
 constexpr const char* kUsage =
-    "usage: coddyac-decode IN.cmp [--clip NAME|INDEX] (--frames OUT.f32 | --obj DIR)\n"
+    "usage: coddyac-decode IN.cmp [--clip NAME|INDEX] [--gpu [--fp16] [--validate]] (--frames OUT.f32 | --obj DIR)\n"
     "  --clip NAME|INDEX  only this clip (default: all clips, one after another)\n"
+    "  --gpu              reconstruct with the Vulkan compute shader (any device, lavapipe included)\n"
+    "  --fp16             with --gpu: half-precision coefficients and basis on the GPU\n"
+    "  --validate         with --gpu: enable the Vulkan validation layer; any message is an error\n"
     "  --frames OUT.f32   float32 little-endian, frames x source vertices x 3 (as coddyac-cook --dump-frames)\n"
     "  --obj DIR          one OBJ per frame (DIR/0000.obj ...; with several clips DIR/<clip>/0000.obj ...),\n"
     "                     triangles over source vertex indices\n"
@@ -40,12 +43,19 @@ std::string safe_name(const std::string& name, uint32_t index) {
 
 int main(int argc, char** argv) {
   std::string input, clip_arg, frames_path, obj_dir;
-  bool have_clip = false;
+  bool have_clip = false, use_gpu = false;
+  tools::GpuReconstructorOptions gpu_options;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "-h" || arg == "--help") {
       std::fputs(kUsage, stdout);
       return tools::kExitOk;
+    } else if (arg == "--gpu") {
+      use_gpu = true;
+    } else if (arg == "--fp16") {
+      gpu_options.fp16 = true;
+    } else if (arg == "--validate") {
+      gpu_options.validation = true;
     } else if ((arg == "--clip" || arg == "--frames" || arg == "--obj") && i + 1 < argc) {
       std::string value = argv[++i];
       if (arg == "--clip") {
@@ -62,6 +72,8 @@ int main(int argc, char** argv) {
   }
   if (input.empty()) return tools::usage_error(kTool, "no input", kUsage);
   if (frames_path.empty() == obj_dir.empty()) return tools::usage_error(kTool, "give one of --frames and --obj", kUsage);
+  if ((gpu_options.fp16 || gpu_options.validation) && !use_gpu)
+    return tools::usage_error(kTool, "--fp16 and --validate go with --gpu", kUsage);
 
   auto asset = Asset::open_file(input);
   if (!asset) return tools::fail(kTool, asset.error().describe());
@@ -83,6 +95,11 @@ int main(int argc, char** argv) {
   if (!topology) return tools::fail(kTool, input + ": " + topology.error().describe());
 
   tools::ClipReconstructor reconstruct = tools::reconstruct_clip_cpu;
+  if (use_gpu) {
+    auto gpu = tools::make_gpu_reconstructor(gpu_options);
+    if (!gpu) return tools::fail(kTool, "--gpu: " + gpu.error().describe());
+    reconstruct = std::move(gpu.value());
+  }
   const uint32_t S = topology->source_vertex_count();
   const uint32_t V = topology->vertex_count;
   auto source_vertex_of = [&](uint32_t s) { return topology->render_to_vertex[topology->source_to_render[s]]; };

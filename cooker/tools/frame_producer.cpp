@@ -1,5 +1,12 @@
 #include "frame_producer.h"
 
+#if defined(CODDYAC_TOOLS_HAVE_VULKAN)
+#include <coddyac/streamer.h>
+#include <coddyac/vulkan.h>
+
+#include <memory>
+#endif
+
 namespace coddyac::tools {
 
 Result<std::vector<float>> reconstruct_clip_cpu(const Asset& asset, const Topology& topology, uint32_t clip) {
@@ -17,6 +24,32 @@ Result<std::vector<float>> reconstruct_clip_cpu(const Asset& asset, const Topolo
     }
   }
   return frames;
+}
+
+Result<ClipReconstructor> make_gpu_reconstructor(const GpuReconstructorOptions& options) {
+#if defined(CODDYAC_TOOLS_HAVE_VULKAN)
+  vk::HeadlessOptions headless;
+  headless.validation = options.validation;
+  auto created = vk::HeadlessContext::create(headless);
+  if (!created) return created.error();
+  std::shared_ptr<vk::HeadlessContext> context = std::move(created.value());
+  vk::GpuDecodeOptions decode;
+  decode.precision = options.fp16 ? vk::StoragePrecision::fp16 : vk::StoragePrecision::fp32;
+  const bool validation = options.validation;
+  ClipReconstructor reconstruct = [context, decode, validation](const Asset& asset, const Topology& topology,
+                                                               uint32_t clip) -> Result<std::vector<float>> {
+    auto source = AssetSegmentSource::create(asset, std::make_shared<const Topology>(topology));
+    auto frames = vk::reconstruct_clip_gpu(*context, topology, *source, clip, decode);
+    if (frames && validation && context->validation_message_count() > 0) {
+      return make_error(ErrorCode::vulkan, "validation layer: " + context->validation_messages().front());
+    }
+    return frames;
+  };
+  return reconstruct;
+#else
+  (void)options;
+  return make_error(ErrorCode::unsupported, "built without the Vulkan module (CODDYAC_BUILD_VULKAN=OFF)");
+#endif
 }
 
 }  // namespace coddyac::tools

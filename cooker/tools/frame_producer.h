@@ -1,6 +1,5 @@
-// How coddyac-decode gets the frames of a clip. The CPU reconstruction is here; a GPU one (for a
-// `--gpu` option, e.g. over coddyac::vk::reconstruct_clip_gpu) fits the same signature and can be
-// chosen in decode_main.cpp without touching the rest of the tool.
+// How coddyac-decode gets the frames of a clip: on the CPU (DecodedSegment evaluation) or through
+// the runtime's Vulkan reconstruction (--gpu), so the two paths can be compared from the command line.
 #pragma once
 
 #include <coddyac/asset.h>
@@ -18,5 +17,14 @@ using ClipReconstructor =
 
 // Decodes each segment of the clip and evaluates the PCA form on the CPU.
 Result<std::vector<float>> reconstruct_clip_cpu(const Asset& asset, const Topology& topology, uint32_t clip);
+
+struct GpuReconstructorOptions {
+  bool fp16 = false;        // half-precision storage of coefficients and basis
+  bool validation = false;  // Vulkan validation layer; any message fails the decode
+};
+
+// The runtime's compute-shader path on the first Vulkan device (lavapipe included). Fails when the
+// tools were built without the Vulkan module or no device is available.
+Result<ClipReconstructor> make_gpu_reconstructor(const GpuReconstructorOptions& options);
 
 }  // namespace coddyac::tools

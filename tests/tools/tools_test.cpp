@@ -231,6 +231,48 @@ TEST_F(ToolsTest, MultiSegmentExplicitBases) {
   EXPECT_NE(text.output.find("GEOM"), std::string::npos);
 }
 
+// Property: `coddyac-decode --gpu` (the runtime's Vulkan compute reconstruction, on lavapipe here,
+// validation layer on) gives the CPU reference frames within 1e-5 of the model's size, for a
+// multi-segment asset; fp16 storage stays within its coarser bound.
+TEST_F(ToolsTest, GpuDecodeMatchesCpuDecode) {
+  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);
+  fs::path sample = make_sample(40);
+  fs::path cmp = dir_ / "gpu.cmp";
+  ToolRun cooked = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", cmp.string(), "--segment-frames", "16", "--quiet"});
+  ASSERT_EQ(cooked.status, 0) << cooked.output;
+  ToolRun cpu = run(CODDYAC_DECODE_TOOL, {cmp.string(), "--frames", (dir_ / "cpu.f32").string()});
+  ASSERT_EQ(cpu.status, 0) << cpu.output;
+  ToolRun gpu = run(CODDYAC_DECODE_TOOL, {cmp.string(), "--gpu", "--validate", "--frames", (dir_ / "gpu.f32").string()});
+  if (gpu.status != 0 && gpu.output.find("built without the Vulkan module") != std::string::npos) {
+    GTEST_SKIP() << gpu.output;
+  }
+  ASSERT_EQ(gpu.status, 0) << gpu.output;
+  ToolRun half = run(CODDYAC_DECODE_TOOL, {cmp.string(), "--gpu", "--fp16", "--validate", "--frames",
+                                           (dir_ / "half.f32").string()});
+  ASSERT_EQ(half.status, 0) << half.output;
+
+  std::vector<float> reference = read_floats(dir_ / "cpu.f32"), on_gpu = read_floats(dir_ / "gpu.f32"),
+                     on_gpu_half = read_floats(dir_ / "half.f32");
+  ASSERT_EQ(on_gpu.size(), reference.size());
+  ASSERT_EQ(on_gpu_half.size(), reference.size());
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  for (size_t i = 0; i < reference.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], reference[i]);
+    hi[i % 3] = std::max(hi[i % 3], reference[i]);
+  }
+  const double size = std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) + double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                double(hi[2] - lo[2]) * (hi[2] - lo[2]));
+  double worst = 0, worst_half = 0;
+  for (size_t i = 0; i < reference.size(); ++i) {
+    worst = std::max(worst, std::abs(double(on_gpu[i]) - reference[i]));
+    worst_half = std::max(worst_half, std::abs(double(on_gpu_half[i]) - reference[i]));
+  }
+  EXPECT_LE(worst, 1e-5 * size);
+  EXPECT_LE(worst_half, 2e-3 * size);
+  // Options that only make sense with --gpu are refused without it.
+  EXPECT_EQ(run(CODDYAC_DECODE_TOOL, {cmp.string(), "--fp16", "--frames", (dir_ / "x.f32").string()}).status, 2);
+}
+
 // Property: the same input and options give byte-identical files for 1 and 2 threads.
 TEST_F(ToolsTest, OutputIndependentOfThreads) {
   fs::path sample = make_sample(20);
