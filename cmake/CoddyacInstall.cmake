@@ -15,6 +15,12 @@ set_target_properties(coddyac_runtime PROPERTIES EXPORT_NAME runtime)
 # through the targets instead of having to know it.
 target_compile_features(coddyac_runtime INTERFACE cxx_std_20)
 set(_install_targets ${_runtime_libs} coddyac_runtime)
+# Build-only INTERFACE targets (include directories under $<BUILD_INTERFACE:...>) are exported
+# empty, so that a runtime library linking one (even PRIVATE: static libraries export their
+# private links as $<LINK_ONLY:...>) never breaks the export.
+if(TARGET coddyac_runtime_internal)
+  list(APPEND _install_targets coddyac_runtime_internal)
+endif()
 
 set(CODDYAC_EXPORT_VULKAN OFF)
 if(TARGET coddyac_vulkan)
