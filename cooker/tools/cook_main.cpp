@@ -1,4 +1,5 @@
 // coddyac-cook: an OBJ sequence or a glTF file to a .cmp asset (see the usage text).
+#include <algorithm>
 #include <coddyac/cooker/container_writer.h>
 #include <coddyac/cooker/cook.h>
 #include <coddyac/cooker/obj_import.h>
@@ -151,6 +152,9 @@ std::string stats_json(const cooker::CookStats& s, double seconds, const Argumen
   field("bytes_geometry", std::to_string(s.bytes_geometry));
   field("bytes_images", std::to_string(s.bytes_images));
   field("bpfv", number(s.bits_per_frame_vertex));
+  // Without embedded textures, which are not part of the animation (CesiumMan: 210 KB of JPEG).
+  field("bpfv_without_images", number(double(s.bytes_total - s.bytes_images) * 8.0 /
+                                      (double(s.source_vertices) * std::max(1u, s.frames))));
   field("connectivity_bits_per_triangle", number(s.connectivity_bits_per_triangle));
   field("kg_error_percent", number(s.kg_error_percent));
   field("max_error", number(s.max_error));
