@@ -1,7 +1,7 @@
 // coddyac-bench: Coddyac against the codecs a developer would pick instead, on the same frames.
 //
 //   coddyac-bench INPUT [--errors 0.1,0.2,0.5,1] [--draco-bits 8,10,12,14] [--draco-speed 0]
-//                       [--meshopt-bits 12,14,16] [--no-peers] [--json FILE] [--svg FILE]
+//                       [--meshopt-bits 10,12,14,16] [--no-peers] [--json FILE] [--svg FILE]
 //                       [--threads N] [--quiet]
 //
 // INPUT: a directory of OBJ frames, or a .gltf/.glb (all clips, one after another). For every
@@ -33,7 +33,7 @@ struct Arguments {
   std::vector<double> errors{0.1, 0.2, 0.5, 1.0};
   std::vector<double> draco_bits{8, 10, 12, 14};
   int draco_speed = 0;
-  std::vector<double> meshopt_bits{12, 14, 16};
+  std::vector<double> meshopt_bits{10, 12, 14, 16};
   bool peers = true;
   std::string json_path, svg_path;
   uint32_t threads = 1;
@@ -43,7 +43,7 @@ struct Arguments {
 void usage(std::FILE* out) {
   std::fprintf(out,
                "usage: coddyac-bench INPUT [--errors 0.1,0.2,0.5,1] [--draco-bits 8,10,12,14] [--draco-speed 0]\n"
-               "                     [--meshopt-bits 12,14,16] [--no-peers] [--json FILE] [--svg FILE]\n"
+               "                     [--meshopt-bits 10,12,14,16] [--no-peers] [--json FILE] [--svg FILE]\n"
                "                     [--threads N] [--quiet]\n"
                "INPUT: a directory of OBJ frames or a .gltf/.glb file.\n");
 }

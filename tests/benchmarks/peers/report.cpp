@@ -146,7 +146,7 @@ Plot make_rd_plot(const Report& report) {
   for (const CodecRun& run : report.runs) {
     const double bpfv = run.bits_per_frame_vertex(report.input);
     if (run.lossless) {
-      plot.lines.push_back(PlotLine{run.codec + " " + run.settings + " (lossless)", palette[(4 + lines++) % 7], bpfv});
+      plot.lines.push_back(PlotLine{run.codec + " " + run.settings + ", lossless", palette[(4 + lines++) % 7], bpfv});
       continue;
     }
     auto [it, added] = index.try_emplace(run.codec, plot.series.size());

@@ -60,7 +60,7 @@ LogAxis make_axis(double lo, double hi, double pixel_lo, double pixel_hi) {
 }  // namespace
 
 std::string render_svg(const Plot& plot) {
-  const double left = 70, right = plot.width - 210.0, top = 40, bottom = plot.height - 55.0;
+  const double left = 70, right = plot.width - 250.0, top = 40, bottom = plot.height - 55.0;
   double x_lo = std::numeric_limits<double>::max(), x_hi = 0, y_lo = std::numeric_limits<double>::max(), y_hi = 0;
   for (const PlotSeries& s : plot.series) {
     for (auto [x, y] : s.points) {

@@ -25,7 +25,7 @@ struct Plot {
   std::string y_label;
   std::vector<PlotSeries> series;
   std::vector<PlotLine> lines;
-  int width = 760;
+  int width = 820;
   int height = 520;
 };
 
