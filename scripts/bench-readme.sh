@@ -46,7 +46,7 @@ for entry in "${sequences[@]}"; do
   svg_args=()
   [ "$name" = chickenCrossing ] && svg_args=(--svg "$root/docs/images/chicken-rd.svg")
   echo "bench-readme: $name" >&2
-  "$bench" "$work/$name" --errors 0.1,0.2,0.5,1 --threads "$threads" --quiet --json "$work/$name.json" \
+  "$bench" "$work/$name" --errors 0.02,0.05,0.1,0.2,0.5,1 --threads "$threads" --quiet --json "$work/$name.json" \
     "${svg_args[@]}" > "$work/$name.txt"
   jsons+=("$work/$name.json")
 done

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake ninja-build pkg-config git xz-utils
+  build-essential cmake ninja-build pkg-config git xz-utils jq
   libtinygltf-dev libglm-dev libeigen3-dev libzstd-dev libstb-dev
   libvulkan-dev vulkan-validationlayers mesa-vulkan-drivers glslang-tools vulkan-tools
   libglfw3-dev xvfb xauth
