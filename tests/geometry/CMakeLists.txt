@@ -7,3 +7,5 @@ coddyac_add_test(geometry_hostile_input_test SOURCES geometry_hostile_input_test
   DEPS coddyac_geometry_encoder LABELS codec)
 coddyac_add_test(geometry_rate_control_test SOURCES geometry_rate_control_test.cpp
   DEPS coddyac_geometry_encoder LABELS codec)
+coddyac_add_test(geometry_edgebreaker_test SOURCES geometry_edgebreaker_test.cpp
+  DEPS coddyac_geometry_encoder coddyac_connectivity_encoder coddyac_connectivity_decoder LABELS codec)

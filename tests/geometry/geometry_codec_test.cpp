@@ -72,7 +72,8 @@ double reference_kg(const std::vector<float>& original, const std::vector<float>
 
 TEST(GeometryCodec, DecodedPositionsWithinTheBoundTheStepsImply) {
   // With K = full rank nothing is truncated, so every coordinate's error is bounded by the
-  // quantization steps: |dm| + sum_k (|dc_k| |b'_k| + |c_k| |db_k|), each |d| <= step / 2.
+  // quantization steps: |dm| + sum_k (|dc_k| |b'_k| + |c_k| |db_k|), each |d| <= step / 2 except
+  // |dc_k| <= step (the rate-distortion quantizer picks either of the two nearest levels).
   Fixture fx = make_fixture(9, 7, 12);
   auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {64, 1.0 / 512, 1.0 / 1024});
   ASSERT_TRUE(encoded) << encoded.error().describe();
@@ -91,7 +92,7 @@ TEST(GeometryCodec, DecodedPositionsWithinTheBoundTheStepsImply) {
         double bound = mean_step / 2.0;
         for (uint32_t k = 0; k < K; ++k) {
           double c = s.coefficients[size_t(i) * K + k], b = s.basis[size_t(k) * 3 * F + 3 * f + a];
-          bound += coefficient_step / 2.0 * std::fabs(b) + (std::fabs(c) + coefficient_step / 2.0) * steps[k] / 2.0;
+          bound += coefficient_step * std::fabs(b) + (std::fabs(c) + coefficient_step) * steps[k] / 2.0;
         }
         size_t j = (size_t(f) * V + i) * 3 + size_t(a);
         ASSERT_LE(std::fabs(double(p[j]) - fx.positions[j]), bound * 1.001 + 1e-5) << "frame " << f << " vertex " << i;
@@ -128,9 +129,32 @@ TEST(GeometryCodec, FullRankWithTinyStepsReproducesTheInput) {
   EXPECT_LT(encoded->kg_error_percent, 1e-3);
 }
 
-TEST(GeometryCodec, ClosedLoopCoefficientErrorNeverExceedsHalfAStep) {
+// Largest |exact - decoded| coefficient error over the first and the second half of the coding
+// order, in steps.
+struct CoefficientErrors {
+  double first_half = 0, second_half = 0;
+};
+CoefficientErrors coefficient_errors(const Fixture& fx, const cooker::geometry_detail::TrajectoryPca& pca,
+                                     const std::vector<float>& coefficients, uint32_t K, double step) {
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  EXPECT_TRUE(plan);
+  CoefficientErrors errors;
+  for (size_t e = 0; e < plan->entries.size(); ++e) {
+    uint32_t row = plan->entries[e].row;
+    for (uint32_t k = 0; k < K; ++k) {
+      double exact = pca.projections(row, k) / std::sqrt(double(fx.frames));
+      double error = (std::fabs(exact - coefficients[size_t(row) * K + k]) - 1e-7 * std::fabs(exact)) / step;
+      double& worst = e < plan->entries.size() / 2 ? errors.first_half : errors.second_half;
+      worst = std::max(worst, error);
+    }
+  }
+  return errors;
+}
+
+TEST(GeometryCodec, ClosedLoopCoefficientErrorStaysWithinOneStep) {
   // Prediction along the traversal uses the decoded values, so the error of every coefficient is
-  // its own rounding error, wherever it is in the traversal.
+  // its own quantization error (one of its two nearest levels), wherever it is in the traversal:
+  // no drift from the start of the traversal to its end.
   Fixture fx = make_fixture(30, 30, 16, 4, {100, 400});
   const double D = 1.0 / 300;
   auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {10, D, 1.0 / 2000});
@@ -142,20 +166,28 @@ TEST(GeometryCodec, ClosedLoopCoefficientErrorNeverExceedsHalfAStep) {
   ASSERT_EQ(K, 10u);
   const float step = read_f32(encoded->bytes, 20);
   EXPECT_NEAR(step, D * pca.diagonal, 1e-6 * step);
+  CoefficientErrors errors = coefficient_errors(fx, pca, decoded->coefficients, K, step);
+  EXPECT_LE(errors.first_half, 1.0 + 1e-5);
+  EXPECT_LE(errors.second_half, 1.0 + 1e-5);
+  EXPECT_GT(errors.second_half, 0.5);  // the rate-distortion choice did move some values
+}
+
+TEST(GeometryCodec, WithoutRateDistortionTheErrorIsTheRoundingError) {
+  // lambda 0: every value is the nearest level, so its error is at most half a step.
+  Fixture fx = make_fixture(30, 30, 16, 4, {100, 400});
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 10, 1);
   auto plan = geometry::build_vertex_prediction(fx.connectivity);
   ASSERT_TRUE(plan);
-  double worst_first_half = 0, worst_second_half = 0;
-  for (size_t e = 0; e < plan->entries.size(); ++e) {
-    uint32_t row = plan->entries[e].row;
-    for (uint32_t k = 0; k < K; ++k) {
-      double exact = pca.projections(row, k) / std::sqrt(double(fx.frames));
-      double error = std::fabs(exact - decoded->coefficients[size_t(row) * K + k]);
-      ASSERT_LE(error, step / 2.0 * (1 + 1e-5) + 1e-7 * std::fabs(exact)) << "row " << row << " k " << k;
-      (e < plan->entries.size() / 2 ? worst_first_half : worst_second_half) =
-          std::max(e < plan->entries.size() / 2 ? worst_first_half : worst_second_half, error);
-    }
-  }
-  EXPECT_GT(worst_second_half, 0.0);
+  auto basis = quantize_basis(pca, 10, 1.0 / 2000);
+  auto coefficients = quantize_coefficients(pca, 10, 1.0 / 300, *plan, 0.0);
+  ASSERT_TRUE(basis && coefficients);
+  auto decoded = decode_geometry(write_segment(pca, *basis, *coefficients, *plan), fx.connectivity);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  CoefficientErrors errors = coefficient_errors(fx, pca, decoded->coefficients, 10, coefficients->step);
+  EXPECT_LE(errors.first_half, 0.5 + 1e-5);
+  EXPECT_LE(errors.second_half, 0.5 + 1e-5);
+  EXPECT_GT(errors.second_half, 0.3);
 }
 
 TEST(GeometryCodec, EncoderModelOfTheDecoderIsExact) {
@@ -164,10 +196,10 @@ TEST(GeometryCodec, EncoderModelOfTheDecoderIsExact) {
   using namespace cooker::geometry_detail;
   auto pca = compute_trajectory_pca(fx.view(), 6, 1);
   auto basis = quantize_basis(pca, 6, 1.0 / 700);
-  auto coefficients = quantize_coefficients(pca, 6, 1.0 / 300);
-  ASSERT_TRUE(basis && coefficients);
   auto plan = geometry::build_vertex_prediction(fx.connectivity);
   ASSERT_TRUE(plan);
+  auto coefficients = quantize_coefficients(pca, 6, 1.0 / 300, *plan);
+  ASSERT_TRUE(basis && coefficients);
   auto bytes = write_segment(pca, *basis, *coefficients, *plan);
   auto decoded = decode_geometry(bytes, fx.connectivity);
   ASSERT_TRUE(decoded) << decoded.error().describe();
@@ -182,7 +214,9 @@ TEST(GeometryCodec, ErrorEstimateMatchesMeasuredError) {
   using namespace cooker::geometry_detail;
   auto pca = compute_trajectory_pca(fx.view(), 12, 1);
   auto basis = quantize_basis(pca, 12, 1.0 / 2000);
-  auto coefficients = quantize_coefficients(pca, 12, 1.0 / 800);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
+  auto coefficients = quantize_coefficients(pca, 12, 1.0 / 800, *plan);
   ASSERT_TRUE(basis && coefficients);
   ErrorTerms terms = basis_error_terms(pca, *basis);
   std::vector<double> coefficient_terms = coefficient_error_terms(pca, *coefficients);

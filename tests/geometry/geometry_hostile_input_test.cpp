@@ -116,7 +116,7 @@ TEST(GeometryHostileInput, RandomBytesNeverCrash) {
 }
 
 std::vector<uint8_t> header(uint32_t vertices, uint32_t frames, uint32_t bases, size_t payload) {
-  std::vector<uint8_t> h(geometry::kFixedHeaderBytes + 4 * size_t(bases) + payload, 0);
+  std::vector<uint8_t> h(geometry::header_bytes(bases) + payload, 0);  // weights 0: valid
   std::memcpy(h.data(), geometry::kMagic, 4);
   h[4] = geometry::kVersion;
   geometry::write_u32(&h[8], vertices);
@@ -164,6 +164,20 @@ TEST(GeometryHostileInput, LimitsAreHonoured) {
   tight = {};
   tight.max_decoded_bytes = 100;
   EXPECT_EQ(decode_geometry(e.bytes, e.connectivity, tight).error().code, ErrorCode::limit_exceeded);
+}
+
+TEST(GeometryHostileInput, PredictorWeightOutOfRangeIsCorrupt) {
+  // The per-coefficient parallelogram weights are header bytes in [0, 4]; anything else is damage.
+  Encoded e = encode_small();
+  const uint32_t K = geometry::read_u32(&e.bytes[16]);
+  ASSERT_GT(K, 0u);
+  for (uint8_t bad : {uint8_t(5), uint8_t(255)}) {
+    std::vector<uint8_t> bytes = e.bytes;
+    bytes[geometry::kFixedHeaderBytes + 4 * size_t(K) + K - 1] = bad;
+    auto r = decode_geometry(bytes, e.connectivity);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
+  }
 }
 
 TEST(GeometryHostileInput, BadConnectivityIsAnErrorNotACrash) {

@@ -118,7 +118,7 @@ Result<GeometryEncodeResult> encode_geometry(const SegmentFrames& frames, const 
   const uint32_t K = std::min(basis_count, pca.component_count());
   auto basis = quantize_basis(pca, K, params.basis_step);
   if (!basis) return basis.error();
-  auto coefficients = quantize_coefficients(pca, K, params.coefficient_step);
+  auto coefficients = quantize_coefficients(pca, K, params.coefficient_step, *plan);
   if (!coefficients) return coefficients.error();
   std::vector<uint8_t> bytes = write_segment(pca, *basis, *coefficients, *plan);
   GeometryParams used = params;

@@ -33,6 +33,8 @@ namespace {
 constexpr double kBudgetShare = 0.97;
 constexpr double kMinStep = 1e-7, kMaxStep = 0.25;
 constexpr int kBisectionSteps = 14;
+constexpr int kRdoIterations = 5;
+constexpr double kRdoCloseEnough = 0.985;  // stop the secant steps once the error is this close
 
 struct Candidate {
   uint32_t basis_count = 0;
@@ -53,29 +55,44 @@ class Search {
     return std::clamp(coefficient_step * ratio * balance_, kMinStep, kMaxStep);
   }
 
-  std::optional<double> estimated_error(uint32_t K, double coefficient_step, double basis_step) const {
+  // Error estimate with the coefficients rounded to nearest (cheap: no coding order).
+  std::optional<double> rounded_error(uint32_t K, double coefficient_step, double basis_step) const {
     auto basis = quantize_basis(pca_, K, basis_step);
-    auto coefficients = quantize_coefficients(pca_, K, coefficient_step);
-    if (!basis || !coefficients) return std::nullopt;
-    K = basis->basis_count;
-    ErrorTerms terms = basis_error_terms(pca_, *basis);
-    std::vector<double> coefficient_terms = coefficient_error_terms(pca_, *coefficients);
-    double error = pca_.tail_energy(K) + terms.mean;
-    for (uint32_t k = 0; k < K; ++k) error += terms.basis[k] + coefficient_terms[k];
-    return error;
+    if (!basis) return std::nullopt;
+    auto coefficient_error = rounded_coefficient_error(pca_, basis->basis_count, coefficient_step);
+    if (!coefficient_error) return std::nullopt;
+    return basis_side_error(*basis) + *coefficient_error;
+  }
+
+  struct Quantized {
+    QuantizedBasis basis;
+    QuantizedCoefficients coefficients;
+    double error = 0.0;
+  };
+  // The real quantization (rate-distortion optimised coefficients) and its error estimate.
+  std::optional<Quantized> quantized(uint32_t K, double coefficient_step, double basis_step) const {
+    auto basis = quantize_basis(pca_, K, basis_step);
+    if (!basis) return std::nullopt;
+    auto coefficients = quantize_coefficients(pca_, basis->basis_count, coefficient_step, plan_);
+    if (!coefficients) return std::nullopt;
+    Quantized out{std::move(*basis), std::move(*coefficients), 0.0};
+    out.error = basis_side_error(out.basis);
+    for (double t : coefficient_error_terms(pca_, out.coefficients)) out.error += t;
+    return out;
   }
 
   Candidate evaluate(uint32_t K, double ratio) const {
     Candidate c;
     c.basis_count = K;
     c.ratio = ratio;
-    if (pca_.tail_energy(K) >= budget_ * kBudgetShare) return c;
-    // Largest D (log bisection) whose estimated error fits.
+    const double goal = budget_ * kBudgetShare;
+    if (pca_.tail_energy(K) >= goal) return c;
+    // Largest D (log bisection) whose estimated error fits with rounding to nearest.
     double lo = std::log(kMinStep), hi = std::log(kMaxStep);
     auto fits = [&](double log_step) {
       double d = std::exp(log_step);
-      auto e = estimated_error(K, d, basis_step_for(d, ratio));
-      return e && *e <= budget_ * kBudgetShare;
+      auto e = rounded_error(K, d, basis_step_for(d, ratio));
+      return e && *e <= goal;
     };
     if (!fits(lo)) return c;
     if (fits(hi)) {
@@ -86,11 +103,32 @@ class Search {
         (fits(mid) ? lo : hi) = mid;
       }
     }
-    c.coefficient_step = std::exp(lo);
-    c.basis_step = basis_step_for(c.coefficient_step, ratio);
-    auto bytes = encode(K, c.coefficient_step, c.basis_step);
-    if (!bytes) return c;
-    c.bytes = bytes->size();
+    // The rate-distortion quantizer trades error for bits: shrink D until its error fits too,
+    // by secant steps on "error above the truncation grows as D^2".
+    const double tail = pca_.tail_energy(K);
+    double d = std::exp(lo);
+    std::optional<Quantized> best;
+    double best_d = 0.0;
+    for (int iteration = 0; iteration < kRdoIterations; ++iteration) {
+      auto q = quantized(K, d, basis_step_for(d, ratio));
+      if (!q) break;
+      const bool fit = q->error <= goal;
+      if (fit && d > best_d) {
+        best_d = d;
+        best = std::move(q);
+        if (best->error >= goal * kRdoCloseEnough) break;
+      }
+      const double excess = (fit ? best->error : q->error) - tail;
+      double factor = excess > 0.0 ? std::sqrt((goal - tail) / excess) : 1.5;
+      factor = std::clamp(factor, 0.6, 1.5);
+      if (fit && factor <= 1.0) break;
+      d = std::max(kMinStep, d * (fit ? std::min(factor, 1.5) : std::min(factor, 0.995)));
+      if (best && d <= best_d) break;
+    }
+    if (!best) return c;
+    c.coefficient_step = best_d;
+    c.basis_step = basis_step_for(best_d, ratio);
+    c.bytes = write_segment(pca_, best->basis, best->coefficients, plan_).size();
     c.feasible = true;
     return c;
   }
@@ -98,7 +136,7 @@ class Search {
   Result<std::vector<uint8_t>> encode(uint32_t K, double coefficient_step, double basis_step) const {
     auto basis = quantize_basis(pca_, K, basis_step);
     if (!basis) return basis.error();
-    auto coefficients = quantize_coefficients(pca_, K, coefficient_step);
+    auto coefficients = quantize_coefficients(pca_, K, coefficient_step, plan_);
     if (!coefficients) return coefficients.error();
     return write_segment(pca_, *basis, *coefficients, plan_);
   }
@@ -108,6 +146,13 @@ class Search {
   const geometry::VertexPredictionPlan& plan_;
   double budget_;
   double balance_;
+
+  double basis_side_error(const QuantizedBasis& basis) const {
+    ErrorTerms terms = basis_error_terms(pca_, basis);
+    double error = pca_.tail_energy(basis.basis_count) + terms.mean;
+    for (double t : terms.basis) error += t;
+    return error;
+  }
 };
 
 bool better(const Candidate& a, const Candidate& b) {

@@ -1,6 +1,7 @@
 #include "geometry/segment_quantizer.h"
 
 #include "entropy/range_coder.h"
+#include "geometry/residual_cost.h"
 
 #include <algorithm>
 #include <cmath>
@@ -87,20 +88,87 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
   return out;
 }
 
+namespace {
+
+// Parallelogram weight per coefficient: the one with the smallest log-magnitude residuals on the
+// values rounded to nearest (open loop is close enough to choose a predictor).
+std::vector<uint8_t> choose_weights(const std::vector<int32_t>& rounded, uint32_t K,
+                                    const geometry::VertexPredictionPlan& plan) {
+  std::vector<uint8_t> weights(K, geometry::kMaxParallelogramWeight);
+  constexpr uint32_t kWeights = geometry::kMaxParallelogramWeight + 1;
+  std::vector<double> cost(size_t(K) * kWeights, 0.0);
+  for (const geometry::VertexPrediction& entry : plan.entries) {
+    if (entry.kind != geometry::PredictorKind::parallelogram) continue;
+    const int32_t* row = &rounded[size_t(entry.row) * K];
+    for (uint32_t k = 0; k < K; ++k)
+      for (uint32_t w = 0; w < kWeights; ++w) {
+        double r = std::fabs(double(row[k]) - double(geometry::predict_weighted(entry, &rounded[k], K, w)));
+        cost[size_t(k) * kWeights + w] += std::log2(1.0 + r);
+      }
+  }
+  for (uint32_t k = 0; k < K; ++k)
+    for (uint32_t w = 0; w < kWeights; ++w)
+      if (cost[size_t(k) * kWeights + w] < cost[size_t(k) * kWeights + weights[k]] - 1e-9) weights[k] = uint8_t(w);
+  return weights;
+}
+
+}  // namespace
+
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
-                                                    double coefficient_step) {
+                                                    double coefficient_step,
+                                                    const geometry::VertexPredictionPlan& plan, double lambda) {
   const uint32_t K = std::min(basis_count, pca.component_count());
   const uint32_t V = pca.vertex_count;
   QuantizedCoefficients out;
   out.basis_count = K;
   out.step = float(coefficient_step * pca.diagonal);
   if (!usable_step(out.step)) return make_error(ErrorCode::invalid_argument, "geometry: coefficient step not positive");
+  if (plan.row_count != V || plan.entries.size() != V)
+    return make_error(ErrorCode::invalid_argument, "geometry: prediction plan does not match the vertices");
+  // Values in steps, and their nearest levels (checked against the coder's range).
+  const double scale = coefficient_scale(pca) / double(out.step);
+  std::vector<double> target(size_t(V) * K);
   out.values.assign(size_t(V) * K, {});
-  const double scale = coefficient_scale(pca);
-  for (uint32_t k = 0; k < K; ++k)
-    for (uint32_t i = 0; i < V; ++i)
-      if (!quantize(pca.projections(i, k) * scale, out.step, out.values[size_t(i) * K + k]))
-        return step_too_small("coefficient");
+  for (uint32_t i = 0; i < V; ++i)
+    for (uint32_t k = 0; k < K; ++k) {
+      const double x = pca.projections(i, k) * scale;
+      const double q = std::nearbyint(x);
+      if (!(std::fabs(q) + 1.0 <= double(kMaxQuantized))) return step_too_small("coefficient");
+      target[size_t(i) * K + k] = x;
+      out.values[size_t(i) * K + k] = int32_t(q);
+    }
+  out.weights = choose_weights(out.values, K, plan);
+  if (!(lambda > 0.0) || K == 0) return out;
+
+  // Rate-distortion choice between the two levels around each value, in coding order, with the
+  // models evolving as the writer's will (same contexts, same updates).
+  std::vector<geometry::ResidualModel> models(size_t(geometry::kPredictionContexts) * K);
+  std::vector<uint8_t> magnitudes(size_t(V) * K, 0);
+  int32_t* q = out.values.data();
+  const float lambda_f = float(lambda);
+  for (const geometry::VertexPrediction& entry : plan.entries) {
+    geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+    const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
+                                                        geometry::reference_count(entry.kind));
+    int32_t* row = q + size_t(entry.row) * K;
+    const double* x = &target[size_t(entry.row) * K];
+    uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
+    uint32_t previous = 0;
+    for (uint32_t k = 0; k < K; ++k) {
+      const int context = neighbourhood.context(k, previous);
+      const int64_t prediction = geometry::predict_weighted(entry, q + k, K, out.weights[k]);
+      const double low = std::floor(x[k]);
+      const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
+      const int32_t r_low = int32_t(int64_t(low) - prediction);
+      const float j_low = residual_cost(context_models[k], context, r_low) + lambda_f * d_low * d_low;
+      const float j_high = residual_cost(context_models[k], context, r_low + 1) + lambda_f * d_high * d_high;
+      const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
+      update_residual_model(context_models[k], context, residual);
+      row[k] = int32_t(prediction + residual);
+      row_magnitude[k] = geometry::saturated_magnitude(residual);
+      previous = row_magnitude[k];
+    }
+  }
   return out;
 }
 
@@ -122,18 +190,29 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
                                      basis.predictors[k + 1]);
   }
   if (K > 0) {
-    std::vector<entropy::IntegerModel> models(size_t(geometry::kPredictionContexts) * K);
+    std::vector<geometry::ResidualModel> models(size_t(geometry::kPredictionContexts) * K);
+    std::vector<uint8_t> magnitudes(size_t(pca.vertex_count) * K, 0);
+    geometry::EncoderSink sink{encoder};
     const int32_t* q = coefficients.values.data();
     for (const geometry::VertexPrediction& entry : plan.entries) {
-      entropy::IntegerModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+      geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+      const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
+                                                          geometry::reference_count(entry.kind));
       const int32_t* row = q + size_t(entry.row) * K;
-      for (uint32_t k = 0; k < K; ++k)
-        context_models[k].encode(encoder, int32_t(int64_t(row[k]) - geometry::predict_value(entry, q + k, K)));
+      uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
+      uint32_t previous = 0;
+      for (uint32_t k = 0; k < K; ++k) {
+        const int32_t residual =
+            int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, q + k, K, coefficients.weights[k]));
+        geometry::code_residual(sink, context_models[k], neighbourhood.context(k, previous), residual);
+        row_magnitude[k] = geometry::saturated_magnitude(residual);
+        previous = row_magnitude[k];
+      }
     }
   }
   std::vector<uint8_t> payload = encoder.finish();
 
-  std::vector<uint8_t> out(geometry::kFixedHeaderBytes + 4 * size_t(K));
+  std::vector<uint8_t> out(geometry::header_bytes(K));
   std::memcpy(out.data(), geometry::kMagic, 4);
   out[4] = geometry::kVersion;
   geometry::write_u32(&out[8], pca.vertex_count);
@@ -142,6 +221,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   put_f32(out, 20, coefficients.step);
   put_f32(out, 24, basis.mean_step);
   for (uint32_t k = 0; k < K; ++k) put_f32(out, geometry::kFixedHeaderBytes + 4 * size_t(k), basis.basis_steps[k]);
+  for (uint32_t k = 0; k < K; ++k) out[geometry::kFixedHeaderBytes + 4 * size_t(K) + k] = coefficients.weights[k];
   out.insert(out.end(), payload.begin(), payload.end());
   return out;
 }
@@ -201,6 +281,23 @@ std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const Quan
     }
   for (double& t : terms) t *= double(pca.frame_count);  // |b_k|^2 = F
   return terms;
+}
+
+std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32_t basis_count,
+                                                double coefficient_step) {
+  const uint32_t K = std::min(basis_count, pca.component_count());
+  const double step = double(float(coefficient_step * pca.diagonal));
+  if (!(step > 0.0)) return std::nullopt;
+  const double scale = coefficient_scale(pca) / step;
+  double sum = 0.0;
+  for (uint32_t k = 0; k < K; ++k)
+    for (uint32_t i = 0; i < pca.vertex_count; ++i) {
+      const double x = pca.projections(i, k) * scale;
+      const double q = std::nearbyint(x);
+      if (!(std::fabs(q) + 1.0 <= double(kMaxQuantized))) return std::nullopt;
+      sum += (x - q) * (x - q);
+    }
+  return sum * step * step * double(pca.frame_count);
 }
 
 }  // namespace coddyac::cooker::geometry_detail

@@ -18,6 +18,7 @@
 #include "geometry/vertex_prediction.h"
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace coddyac::cooker::geometry_detail {
@@ -32,17 +33,30 @@ struct QuantizedBasis {
   std::vector<geometry::TemporalPredictor> predictors;  // K + 1: mean first
 };
 
-// Coefficients, quantized (depends on K and D only).
+// Coefficients, quantized (depends on K, D and the prediction plan).
 struct QuantizedCoefficients {
   uint32_t basis_count = 0;
   float step = 1.0f;
-  std::vector<int32_t> values;  // V x K, row-major, rows in input vertex order
+  std::vector<int32_t> values;   // V x K, row-major, rows in input vertex order
+  std::vector<uint8_t> weights;  // K: parallelogram weight per coefficient (vertex_prediction.h)
 };
+
+// Rate-distortion trade-off of the coefficient quantizer, in bits per squared step: each value is
+// the one of its two nearest levels minimising bits + lambda (x - q)^2, x in steps, the bits
+// from the coder's models as they will be at that point. High-rate theory puts the slope of an
+// entropy coded uniform quantizer at 6 / ln 2 ~ 8.7 bits per squared step; measured on the
+// shared sequences (with the rate control re-fitting the step) 8 to 16 do best, 4 and below
+// lose. 0 rounds to nearest.
+inline constexpr double kCoefficientLambda = 10.0;
 
 // Fails (invalid_argument) when a step is so small that values leave the coder's range.
 Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step);
+// Closed loop in coding order: every prediction uses the values already chosen, exactly what the
+// decoder will have, so the error of each value is below one step (half a step with lambda 0).
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
-                                                    double coefficient_step);
+                                                    double coefficient_step,
+                                                    const geometry::VertexPredictionPlan& plan,
+                                                    double lambda = kCoefficientLambda);
 
 std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
                                    const QuantizedCoefficients& coefficients,
@@ -62,5 +76,9 @@ struct ErrorTerms {
 };
 ErrorTerms basis_error_terms(const TrajectoryPca& pca, const QuantizedBasis& basis);
 std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const QuantizedCoefficients& coefficients);
+// Total coefficient error term for rounding to nearest at this step (what lambda 0 would give),
+// without storing anything; nullopt when the step is too small for the coder's range.
+std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32_t basis_count,
+                                                double coefficient_step);
 
 }  // namespace coddyac::cooker::geometry_detail

@@ -2,7 +2,9 @@
 
 #include "entropy/range_coder.h"
 #include "geometry/geometry_format.h"
+#include "geometry/residual_coding.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -83,7 +85,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   if (V != plan.row_count || plan.entries.size() != plan.row_count)
     return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(V) + " vertices, the connectivity has " +
                                               std::to_string(plan.row_count));
-  const size_t header_bytes = kFixedHeaderBytes + 4ull * K;
+  const size_t header_bytes = geometry::header_bytes(K);
   if (bytes.size() < header_bytes)
     return make_error(ErrorCode::truncated, "geometry: " + std::to_string(bytes.size()) + " bytes, the header of " +
                                                 std::to_string(K) + " bases needs " + std::to_string(header_bytes));
@@ -94,13 +96,19 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   for (uint32_t k = 0; k < K; ++k)
     if (!valid_step(read_f32(&bytes[kFixedHeaderBytes + 4 * k])))
       return make_error(ErrorCode::corrupt, "geometry: basis " + std::to_string(k) + " step not a positive finite number");
+  const uint8_t* weights = &bytes[kFixedHeaderBytes + 4ull * K];
+  for (uint32_t k = 0; k < K; ++k)
+    if (weights[k] > geometry::kMaxParallelogramWeight)
+      return make_error(ErrorCode::corrupt, "geometry: coefficient " + std::to_string(k) + " predictor weight " +
+                                                std::to_string(weights[k]) + " out of range");
 
   const std::span<const uint8_t> payload = bytes.subspan(header_bytes);
   const size_t values = 3ull * F;
-  const uint64_t symbols = uint64_t(values) * (K + 1) + uint64_t(V) * K;
-  if (symbols > (uint64_t(payload.size()) + 8) * geometry::kMaxSymbolsPerByte)
+  const uint64_t decisions = uint64_t(values) * (K + 1) * geometry::kMinDecisionsPerInteger + uint64_t(V) * K;
+  if (decisions > (uint64_t(payload.size()) + 8) * geometry::kMaxDecisionsPerByte)
     return make_error(ErrorCode::truncated, "geometry: " + std::to_string(payload.size()) +
-                                                " payload bytes cannot hold " + std::to_string(symbols) + " values");
+                                                " payload bytes cannot hold " +
+                                                std::to_string(uint64_t(values) * (K + 1) + uint64_t(V) * K) + " values");
 
   DecodedSegment segment;
   segment.vertex_count = V;
@@ -134,18 +142,32 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
     if (decoder.failed()) break;
   }
   if (K > 0 && !decoder.failed()) {
-    std::vector<entropy::IntegerModel> models(size_t(geometry::kPredictionContexts) * K);
+    std::vector<geometry::ResidualModel> models;
+    std::vector<uint8_t> magnitudes;  // |residual| saturated at 255, per row and k: the contexts
+    try {
+      models.resize(size_t(geometry::kPredictionContexts) * K);
+      magnitudes.assign(size_t(V) * K, 0);
+    } catch (const std::bad_alloc&) {
+      return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the coefficient models");
+    }
     int32_t* q = quantized.data();
     for (const geometry::VertexPrediction& entry : plan.entries) {
-      entropy::IntegerModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+      geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+      const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
+                                                          geometry::reference_count(entry.kind));
       int32_t* row = q + size_t(entry.row) * K;
+      uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
+      uint32_t previous = 0;
       for (uint32_t k = 0; k < K; ++k) {
-        int64_t value = geometry::predict_value(entry, q + k, K) + context_models[k].decode(decoder);
+        const int32_t residual = geometry::decode_residual(decoder, context_models[k], neighbourhood.context(k, previous));
+        int64_t value = geometry::predict_weighted(entry, q + k, K, weights[k]) + residual;
         if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
           decoder.mark_corrupt();
           value = 0;
         }
         row[k] = int32_t(value);
+        row_magnitude[k] = geometry::saturated_magnitude(residual);
+        previous = row_magnitude[k];
       }
       if (decoder.failed()) break;
     }

@@ -2,18 +2,19 @@
 //
 // Layout (little endian):
 //   0  'C' 'D' 'Y' 'G'            magic
-//   4  u8 version (1), 3 bytes 0
+//   4  u8 version (2), 3 bytes 0
 //   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
 //  12  u32 frame_count F           (>= 1)
 //  16  u32 basis_count K           (<= min(V, 3F))
 //  20  f32 coefficient_step        (absolute, model units)
 //  24  f32 mean_step               (absolute, model units)
 //  28  K x f32 basis_step[k]       (the basis has unit RMS per frame: |b_k|^2 = F)
-//  28 + 4K: one range coded payload:
+//  28 + 4K: K x u8 weight[k]    (parallelogram weight of coefficient k, vertex_prediction.h)
+//  28 + 5K: one range coded payload:
 //     mean:  temporal predictor bit, then 3F residuals (one IntegerModel)
 //     basis: for each k, temporal predictor bit, then 3F residuals (one IntegerModel per k)
-//     coefficients: rows in VertexPredictionPlan order, K residuals per row, the model chosen by
-//        (prediction context, k)
+//     coefficients: rows in VertexPredictionPlan order, K residuals per row (residual_coding.h),
+//        the model chosen by (prediction context, k), its context by the neighbourhood activity
 // All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step.
 #pragma once
 
@@ -26,14 +27,17 @@
 namespace coddyac::geometry {
 
 inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
-inline constexpr uint8_t kVersion = 1;
+inline constexpr uint8_t kVersion = 2;
 inline constexpr size_t kFixedHeaderBytes = 28;
+inline constexpr size_t header_bytes(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
 // Quantized values stay within +-2^28, so every prediction (at most three terms) fits in int32.
 inline constexpr int32_t kMaxQuantized = 1 << 28;
-// A range coded integer takes at least 6 binary decisions, each at least ~0.00106 bits (the
-// models never go beyond probability 1 - 48/65536): at most ~1262 integers per byte of payload.
-// The decoder refuses counts above this bound before allocating anything for them.
-inline constexpr uint64_t kMaxSymbolsPerByte = 1300;
+// A binary decision costs at least ~0.00106 bits (the models never go beyond probability
+// 1 - 48/65536): at most ~7570 decisions per byte of payload. A mean or basis value (IntegerModel)
+// takes at least 6 decisions, a coefficient residual at least 1. The decoder refuses counts the
+// payload cannot hold before allocating anything for them.
+inline constexpr uint64_t kMaxDecisionsPerByte = 7600;
+inline constexpr uint64_t kMinDecisionsPerInteger = 6;
 
 // Temporal predictors of a trajectory-like vector (3F values, axes interleaved).
 enum class TemporalPredictor : uint8_t { previous = 0, linear = 1 };

@@ -54,6 +54,32 @@ inline int64_t predict_value(const VertexPrediction& entry, const int32_t* value
   return 0;
 }
 
+// Weighted parallelogram for coefficient k: m + w/4 (m - ref[2]) with m the midpoint of the edge
+// ref[0]-ref[1], w in [0, kMaxParallelogramWeight]; w = 4 is the plain parallelogram, w = 0 the edge
+// midpoint. Smooth (low k) coefficients want the full parallelogram, noisy ones less of it.
+// Other predictor kinds ignore the weight.
+inline constexpr uint8_t kMaxParallelogramWeight = 4;
+inline int64_t predict_weighted(const VertexPrediction& entry, const int32_t* values, uint32_t stride,
+                                uint32_t weight) {
+  if (entry.kind != PredictorKind::parallelogram || weight == kMaxParallelogramWeight)
+    return predict_value(entry, values, stride);
+  const int64_t a = values[size_t(entry.ref[0]) * stride], b = values[size_t(entry.ref[1]) * stride];
+  const int64_t c = values[size_t(entry.ref[2]) * stride];
+  return (4 * (a + b) + int64_t(weight) * (a + b - 2 * c) + 4) >> 3;  // rounded; >> floors
+}
+
+// How many earlier rows a predictor reads (the residual context looks at theirs).
+inline uint32_t reference_count(PredictorKind kind) {
+  switch (kind) {
+    case PredictorKind::zero: return 0;
+    case PredictorKind::copy: return 1;
+    case PredictorKind::midpoint:
+    case PredictorKind::linear: return 2;
+    case PredictorKind::parallelogram: return 3;
+  }
+  return 0;
+}
+
 // Context for the residual models: parallelogram residuals are much smaller than the others.
 inline int prediction_context(PredictorKind kind) { return kind == PredictorKind::parallelogram ? 0 : 1; }
 inline constexpr int kPredictionContexts = 2;

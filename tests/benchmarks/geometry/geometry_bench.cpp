@@ -1,14 +1,15 @@
 // geometry_bench: rate-distortion and speed of the geometry codec on the shared OBJ sequences
-// (chicken, cow, horse; skipped when absent) and a generated 7k-vertex x 200-frame sheet.
+// (chicken, cow, horse; skipped when absent) and generated sheets (7k x 200 frames; 16k x 222 and
+// 36k x 400 on request, the cook-time reference sizes).
 //
-// Prints, per sequence and KG error target: chosen K and steps, bytes, bits per vertex per frame
-// (geometry only, and with the connectivity at an estimated 2 bits per triangle until the
-// Edgebreaker codec is there), the measured KG error, the encode time (2 threads) and the full
-// decode time (decode_geometry + reconstruct_frame for every frame) per vertex-frame.
-//
-// The connectivity handed to the codec is a breadth-first triangle traversal (every triangle
-// after the first of a component shares an edge with an earlier one) with vertices numbered by
-// first appearance: the same kind of order the Edgebreaker decoder returns.
+// The mesh goes through the real Edgebreaker codec first (encode_connectivity then
+// decode_connectivity), so the coefficients are predicted along the order an asset stores.
+// Prints, per sequence and KG error target: chosen K and steps, geometry and connectivity bytes,
+// bits per vertex per frame (geometry alone and with the connectivity), the measured KG error,
+// the encode time with 2 threads (wall, and process CPU time), and the full decode time per
+// vertex-frame (decode_geometry + reconstruct_frame of every frame, thread CPU time, best of 7).
+#include <coddyac/connectivity.h>
+#include <coddyac/cooker/connectivity_encoder.h>
 #include <coddyac/cooker/geometry_encoder.h>
 
 #include "geometry/geometry_decoder.h"
@@ -18,13 +19,13 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -87,99 +88,130 @@ std::optional<Sequence> load_sequence(const std::string& folder, const std::stri
   return seq;
 }
 
-// Breadth-first triangle order over shared edges, vertices renumbered by first appearance.
-DecodedConnectivity traversal_connectivity(const std::vector<uint32_t>& triangles, uint32_t vertex_count) {
-  const size_t T = triangles.size() / 3;
-  std::unordered_map<uint64_t, std::vector<uint32_t>> edge_triangles;
-  auto key = [](uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32) | b : (uint64_t(b) << 32) | a; };
-  for (size_t t = 0; t < T; ++t)
-    for (int i = 0; i < 3; ++i)
-      edge_triangles[key(triangles[3 * t + i], triangles[3 * t + (i + 1) % 3])].push_back(uint32_t(t));
-  std::vector<uint8_t> visited(T, 0);
-  std::vector<uint32_t> order;
-  for (size_t seed = 0; seed < T; ++seed) {
-    if (visited[seed]) continue;
-    visited[seed] = 1;
-    size_t head = order.size();
-    order.push_back(uint32_t(seed));
-    while (head < order.size()) {
-      uint32_t t = order[head++];
-      for (int i = 0; i < 3; ++i)
-        for (uint32_t n : edge_triangles[key(triangles[3 * t + i], triangles[3 * t + (i + 1) % 3])])
-          if (!visited[n]) {
-            visited[n] = 1;
-            order.push_back(n);
-          }
-    }
+// The product's order: the mesh through the real Edgebreaker codec, exactly as an asset stores it.
+struct RealConnectivity {
+  DecodedConnectivity decoded;
+  size_t bytes = 0;
+};
+std::optional<RealConnectivity> edgebreaker_connectivity(const std::vector<uint32_t>& triangles,
+                                                         uint32_t vertex_count) {
+  auto encoded = cooker::encode_connectivity(triangles, vertex_count);
+  if (!encoded) {
+    std::printf("  connectivity encode failed: %s\n", encoded.error().describe().c_str());
+    return std::nullopt;
   }
-  std::vector<uint32_t> ordered;
-  for (uint32_t t : order) ordered.insert(ordered.end(), {triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]});
-  return test::make_connectivity(ordered, vertex_count);
+  auto decoded = decode_connectivity(*encoded);
+  if (!decoded) {
+    std::printf("  connectivity decode failed: %s\n", decoded.error().describe().c_str());
+    return std::nullopt;
+  }
+  return RealConnectivity{std::move(*decoded), encoded->size()};
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// CPU time of the calling thread: the machine is shared, wall time would count other jobs.
+double thread_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 void run(const Sequence& seq, const std::vector<double>& targets) {
-  DecodedConnectivity connectivity = traversal_connectivity(seq.triangles, seq.vertex_count);
+  auto real = edgebreaker_connectivity(seq.triangles, seq.vertex_count);
+  if (!real) return;
+  const DecodedConnectivity& connectivity = real->decoded;
   cooker::SegmentFrames frames{seq.vertex_count, seq.frame_count, seq.positions};
   const double vertex_frames = double(seq.vertex_count) * seq.frame_count;
-  const double connectivity_bits = 2.0 * double(seq.triangles.size() / 3);
-  std::printf("\n%s: %u vertices, %u frames, %zu triangles\n", seq.name.c_str(), seq.vertex_count, seq.frame_count,
-              seq.triangles.size() / 3);
-  std::printf("  target%%     K    D (rel)     Q (rel)      bytes  bpfv geom  bpfv +conn   KG%%    encode s  decode ns/vf\n");
+  const double connectivity_bits = 8.0 * double(real->bytes);
+  std::printf("\n%s: %u vertices, %u frames, %zu triangles; connectivity %zu bytes (%.4f bpfv)\n",
+              seq.name.c_str(), seq.vertex_count, seq.frame_count, seq.triangles.size() / 3, real->bytes,
+              connectivity_bits / vertex_frames);
+  std::printf("  target%%     K    D (rel)     Q (rel)   geom bytes  conn bytes  bpfv geom  bpfv total    KG%%  "
+              "encode s (cpu s)  decode ns/vf (entropy + reconstruct)\n");
+  auto plan = geometry::build_vertex_prediction(connectivity);
+  if (!plan) return;
   for (double target : targets) {
     auto start = std::chrono::steady_clock::now();
+    timespec cpu0{}, cpu1{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
     cooker::GeometryEncodeOptions options;
     options.threads = 2;
     auto encoded = cooker::encode_geometry_for_error(frames, connectivity, target, options);
     double encode_s = seconds_since(start);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
+    double encode_cpu = double(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * double(cpu1.tv_nsec - cpu0.tv_nsec);
     if (!encoded) {
       std::printf("  %6.2f  encode failed: %s\n", target, encoded.error().describe().c_str());
       continue;
     }
-    auto plan = geometry::build_vertex_prediction(connectivity);
     std::vector<float> out(size_t(seq.vertex_count) * 3);
-    // Full decode = entropy decoding + reconstruction of every frame; both also shown apart.
-    const int reps = 5;
+    // Full decode = entropy decoding + reconstruction of every frame, on this thread's CPU time
+    // (best of several runs); both parts also shown apart.
+    const int reps = 7;
     double best_decode = 1e30, best_reconstruct = 1e30;
     for (int r = 0; r < reps; ++r) {
-      auto t0 = std::chrono::steady_clock::now();
+      double t0 = thread_seconds();
       auto decoded = decode_geometry(encoded->bytes, *plan);
       if (!decoded) {
         std::printf("  decode failed: %s\n", decoded.error().describe().c_str());
         return;
       }
-      best_decode = std::min(best_decode, seconds_since(t0));
-      auto t1 = std::chrono::steady_clock::now();
+      double t1 = thread_seconds();
       for (uint32_t f = 0; f < seq.frame_count; ++f) decoded->reconstruct_frame(f, out);
-      best_reconstruct = std::min(best_reconstruct, seconds_since(t1));
+      double t2 = thread_seconds();
+      best_decode = std::min(best_decode, t1 - t0);
+      best_reconstruct = std::min(best_reconstruct, t2 - t1);
     }
     const double best = best_decode + best_reconstruct;
     const double bits = 8.0 * double(encoded->bytes.size());
-    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %9zu  %9.3f  %10.3f  %6.3f  %8.3f  %10.2f (%.2f + %.2f)\n", target,
-                encoded->params.basis_count, encoded->params.coefficient_step, encoded->params.basis_step,
-                encoded->bytes.size(), bits / vertex_frames, (bits + connectivity_bits) / vertex_frames,
-                encoded->kg_error_percent, encode_s, best * 1e9 / vertex_frames,
+    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %10zu  %10zu  %9.3f  %10.3f  %6.3f  %7.3f (%6.3f)  %8.2f (%.2f + %.2f)\n",
+                target, encoded->params.basis_count, encoded->params.coefficient_step, encoded->params.basis_step,
+                encoded->bytes.size(), real->bytes, bits / vertex_frames, (bits + connectivity_bits) / vertex_frames,
+                encoded->kg_error_percent, encode_s, encode_cpu, best * 1e9 / vertex_frames,
                 best_decode * 1e9 / vertex_frames, best_reconstruct * 1e9 / vertex_frames);
     std::fflush(stdout);
   }
 }
 
+Sequence generated_sheet(uint32_t width, uint32_t height, uint32_t frame_count) {
+  test::GridMesh mesh = test::make_grid(width, height);
+  Sequence seq;
+  seq.name = "generated sheet " + std::to_string(width) + "x" + std::to_string(height);
+  seq.vertex_count = mesh.vertex_count;
+  seq.frame_count = frame_count;
+  seq.triangles = mesh.triangles;
+  seq.positions = test::animate_grid(mesh, frame_count, 2e-4f);
+  return seq;
+}
+
 }  // namespace
 
+// Usage: geometry_bench [--targets=0.1,0.2,...] [names...]; names: chickenCrossing pcow
+// horse-gallop generated (default: all four), generated16k and generated36k (cook-time sizes, only
+// when named).
 int main(int argc, char** argv) {
   std::vector<double> targets = {0.1, 0.2, 0.5, 1.0};
   std::vector<std::string> only;
-  for (int i = 1; i < argc; ++i) only.push_back(argv[i]);
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg.rfind("--targets=", 0) == 0) {
+      targets.clear();
+      std::stringstream list(arg.substr(10));
+      for (std::string item; std::getline(list, item, ',');) targets.push_back(std::stod(item));
+      continue;
+    }
+    only.push_back(arg);
+  }
   auto wanted = [&](const std::string& name) {
-    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+    return std::find(only.begin(), only.end(), name) != only.end();
   };
   const std::pair<const char*, const char*> assets[] = {
       {"seq-chickenCrossing", "chickenCrossing"}, {"seq-pcow", "pcow"}, {"seq-horse-gallop", "horse-gallop"}};
   for (const auto& [folder, name] : assets) {
-    if (!wanted(name)) continue;
+    if (!only.empty() && !wanted(name)) continue;
     auto seq = load_sequence(folder, name);
     if (!seq) {
       std::printf("\n%s: not present (skipped)\n", name);
@@ -187,15 +219,8 @@ int main(int argc, char** argv) {
     }
     run(*seq, targets);
   }
-  if (wanted("generated")) {
-    test::GridMesh mesh = test::make_grid(100, 70);
-    Sequence seq;
-    seq.name = "generated sheet 100x70";
-    seq.vertex_count = mesh.vertex_count;
-    seq.frame_count = 200;
-    seq.triangles = mesh.triangles;
-    seq.positions = test::animate_grid(mesh, 200, 2e-4f);
-    run(seq, targets);
-  }
+  if (only.empty() || wanted("generated")) run(generated_sheet(100, 70, 200), targets);
+  if (wanted("generated16k")) run(generated_sheet(160, 100, 222), targets);
+  if (wanted("generated36k")) run(generated_sheet(200, 180, 400), targets);
   return 0;
 }

@@ -1,0 +1,217 @@
+// geometry_analysis: where the geometry bits go and what alternative predictors / contexts
+// would cost (idealised adaptive coding cost), on the same data as geometry_bench. A tool for
+// tuning the codec, not a test.
+#include <coddyac/connectivity.h>
+#include <coddyac/cooker/connectivity_encoder.h>
+#include <coddyac/cooker/geometry_encoder.h>
+
+#include "geometry/geometry_decoder.h"
+#include "geometry/segment_quantizer.h"
+#include "geometry/trajectory_pca.h"
+#include "geometry/geometry_test_meshes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace coddyac;
+using namespace coddyac::cooker::geometry_detail;
+
+namespace {
+
+struct Sequence {
+  uint32_t vertex_count = 0, frame_count = 0;
+  std::vector<uint32_t> triangles;
+  std::vector<float> positions;
+};
+
+bool read_obj(const fs::path& path, std::vector<float>& positions, std::vector<uint32_t>* triangles) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line[0] == 'v' && line[1] == ' ') {
+      float x, y, z;
+      if (std::sscanf(line.c_str() + 2, "%f %f %f", &x, &y, &z) == 3) positions.insert(positions.end(), {x, y, z});
+    } else if (triangles && line.size() > 2 && line[0] == 'f' && line[1] == ' ') {
+      std::istringstream s(line.substr(2));
+      std::string token;
+      std::vector<uint32_t> face;
+      while (s >> token) face.push_back(uint32_t(std::stoul(token)) - 1);
+      for (size_t i = 2; i < face.size(); ++i) triangles->insert(triangles->end(), {face[0], face[i - 1], face[i]});
+    }
+  }
+  return true;
+}
+
+std::optional<Sequence> load(const std::string& folder, const std::string& name) {
+  fs::path archive = fs::path(CODDYAC_ASSETS_DIR) / folder / (name + ".tar.xz");
+  if (!fs::exists(archive)) return std::nullopt;
+  fs::path dir = fs::temp_directory_path() / "coddyac_geometry_bench" / name;
+  if (!fs::exists(dir / name)) {
+    fs::create_directories(dir);
+    std::string command = "tar xJf '" + archive.string() + "' -C '" + dir.string() + "'";
+    if (std::system(command.c_str()) != 0) return std::nullopt;
+  }
+  std::vector<std::pair<long, fs::path>> frames;
+  for (const auto& entry : fs::directory_iterator(dir / name))
+    if (entry.path().extension() == ".obj") frames.push_back({std::stol(entry.path().stem().string()), entry.path()});
+  std::sort(frames.begin(), frames.end());
+  Sequence seq;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    std::vector<float> p;
+    if (!read_obj(frames[f].second, p, f == 0 ? &seq.triangles : nullptr)) return std::nullopt;
+    if (f == 0) seq.vertex_count = uint32_t(p.size() / 3);
+    seq.positions.insert(seq.positions.end(), p.begin(), p.end());
+  }
+  seq.frame_count = uint32_t(frames.size());
+  return seq;
+}
+
+// Idealised adaptive model: counts over [-kRange, kRange] plus escape (Elias-gamma cost).
+struct CountModel {
+  static constexpr int kRange = 20;
+  std::vector<double> counts = std::vector<double>(2 * kRange + 2, 0.4);
+  double total = 0.4 * (2 * kRange + 2);
+  double cost(int32_t r) {
+    int s = std::abs(r) <= kRange ? r + kRange : 2 * kRange + 1;
+    double bits = -std::log2(counts[size_t(s)] / total);
+    if (s == 2 * kRange + 1) bits += 2.0 * std::log2(double(std::abs(r) - kRange)) + 2.0;
+    counts[size_t(s)] += 1.0;
+    total += 1.0;
+    return bits;
+  }
+};
+
+int bucket(double m) {
+  if (m < 0.5) return 0;
+  if (m < 1.5) return 1;
+  if (m < 3.5) return 2;
+  if (m < 8) return 3;
+  if (m < 20) return 4;
+  return 5;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string name = argc > 1 ? argv[1] : "horse-gallop";
+  double target = argc > 2 ? std::atof(argv[2]) : 0.2;
+  std::string folder = name == "chickenCrossing" ? "seq-chickenCrossing" : name == "pcow" ? "seq-pcow" : "seq-horse-gallop";
+  auto seq = load(folder, name);
+  if (!seq) return 1;
+  auto enc = cooker::encode_connectivity(seq->triangles, seq->vertex_count);
+  auto conn = decode_connectivity(*enc);
+  cooker::SegmentFrames frames{seq->vertex_count, seq->frame_count, seq->positions};
+  cooker::GeometryEncodeOptions options;
+  options.threads = 2;
+  auto result = cooker::encode_geometry_for_error(frames, *conn, target, options);
+  const uint32_t K = result->params.basis_count;
+  const double D = result->params.coefficient_step, Q = result->params.basis_step;
+  std::printf("%s at %.2f%%: K %u D %.3e Q %.3e bytes %zu\n", name.c_str(), target, K, D, Q, result->bytes.size());
+  TrajectoryPca pca = compute_trajectory_pca(frames, K, 2);
+  auto plan = geometry::build_vertex_prediction(*conn);
+  auto basis = quantize_basis(pca, K, Q);
+  auto coefficients = quantize_coefficients(pca, K, D, *plan);
+  QuantizedCoefficients none = *coefficients;
+  std::fill(none.values.begin(), none.values.end(), 0);
+  size_t only_basis = write_segment(pca, *basis, none, *plan).size();
+  std::printf("  mean+basis (+zero coefficients) %zu bytes = %.3f bpfv\n", only_basis,
+              8.0 * double(only_basis) / (double(seq->vertex_count) * seq->frame_count));
+
+  const uint32_t V = seq->vertex_count;
+  const int32_t* q = coefficients->values.data();
+  // Residual of each row and k under weighted parallelogram w (in quarters) for parallelogram rows.
+  auto predict = [&](const geometry::VertexPrediction& e, uint32_t k, int w4) -> int64_t {
+    if (e.kind != geometry::PredictorKind::parallelogram) return geometry::predict_value(e, q + k, K);
+    int64_t a = q[size_t(e.ref[0]) * K + k], b = q[size_t(e.ref[1]) * K + k], c = q[size_t(e.ref[2]) * K + k];
+    // m + w (m - c), m = (a + b) / 2: (2(a+b) + w4 ((a+b) - 2c)/2) / 4, rounded
+    int64_t num = 4 * (a + b) + w4 * (a + b - 2 * c);
+    return num >= 0 ? (num + 4) / 8 : -((-num + 4) / 8);
+  };
+  double total_current = 0, total_best_w = 0, total_ctx = 0, total_ctx2 = 0;
+  std::vector<int32_t> residual(size_t(V) * K, 0);
+  std::printf("    k   sigma/step  nonzero%%   bits/coef by w=0..4 (quarters)   zero-pred\n");
+  std::vector<int> best_w(K, 4);
+  for (uint32_t k = 0; k < K; ++k) {
+    double sigma = std::sqrt(pca.energy[k] / double(V) / double(pca.frame_count)) / (D * pca.diagonal);
+    size_t nonzero = 0;
+    double costs[6] = {};
+    for (int w = 0; w <= 5; ++w) {
+      CountModel models[2];
+      for (const auto& e : plan->entries) {
+        int32_t v = q[size_t(e.row) * K + k];
+        if (w == 0) nonzero += v != 0;
+        int64_t p = w == 5 ? 0 : predict(e, k, w);
+        costs[w] += models[geometry::prediction_context(e.kind)].cost(int32_t(v - p));
+      }
+    }
+    int bw = 4;
+    for (int w = 0; w <= 4; ++w)
+      if (costs[w] < costs[bw]) bw = w;
+    best_w[k] = bw;
+    for (const auto& e : plan->entries) residual[size_t(e.row) * K + k] = int32_t(q[size_t(e.row) * K + k] - predict(e, k, bw));
+    total_current += costs[4];
+    total_best_w += std::min(costs[bw], costs[5]);
+    if (k < 12 || k % 8 == 0 || k + 1 == K)
+      std::printf("  %3u  %9.3f  %7.2f  %6.3f %6.3f %6.3f %6.3f %6.3f   %6.3f\n", k, sigma, 100.0 * double(nonzero) / V,
+                  costs[0] / V, costs[1] / V, costs[2] / V, costs[3] / V, costs[4] / V, costs[5] / V);
+  }
+  // Contexts: neighbour residual magnitudes (same k), previous k of this vertex.
+  {
+    std::vector<CountModel> models(size_t(K) * 2 * 6);
+    std::vector<CountModel> models2(size_t(K) * 6 * 6);
+    for (const auto& e : plan->entries) {
+      for (uint32_t k = 0; k < K; ++k) {
+        int32_t r = residual[size_t(e.row) * K + k];
+        double m = 0;
+        int refs = e.kind == geometry::PredictorKind::parallelogram ? 3 : e.kind == geometry::PredictorKind::zero ? 0 : e.kind == geometry::PredictorKind::copy ? 1 : 2;
+        for (int i = 0; i < refs; ++i) m += std::abs(residual[size_t(e.ref[i]) * K + k]);
+        if (refs) m /= refs;
+        int b = refs ? bucket(m) : 5;
+        total_ctx += models[(size_t(k) * 2 + size_t(geometry::prediction_context(e.kind))) * 6 + size_t(b)].cost(r);
+        int pb = k == 0 ? 5 : bucket(std::abs(residual[size_t(e.row) * K + k - 1]));
+        total_ctx2 += models2[(size_t(k) * 6 + size_t(b)) * 6 + size_t(pb)].cost(r);
+      }
+    }
+  }
+  // Second stage: the residual vector of a vertex is roughly a scaled copy of its predicting
+  // rows' residual vectors (the parallelogram misses mostly along the local normal): predict
+  // r_k by alpha * mean of the refs' r_k, alpha by least squares over the coefficients before k.
+  double total_stage2 = 0, total_stage1 = 0;
+  {
+    std::vector<CountModel> m1(size_t(K) * 2), m2(size_t(K) * 2);
+    for (const auto& e : plan->entries) {
+      int refs = e.kind == geometry::PredictorKind::parallelogram ? 3 : e.kind == geometry::PredictorKind::zero ? 0 : e.kind == geometry::PredictorKind::copy ? 1 : 2;
+      double num = 0, den = 0;
+      for (uint32_t k = 0; k < K; ++k) {
+        int32_t r = residual[size_t(e.row) * K + k];
+        double mk = 0;
+        for (int i = 0; i < refs; ++i) mk += residual[size_t(e.ref[i]) * K + k];
+        if (refs) mk /= refs;
+        double alpha = den > 0 ? num / (den + 4.0) : 0.0;
+        int32_t pred = int32_t(std::lround(alpha * mk));
+        size_t ctx = size_t(k) * 2 + size_t(geometry::prediction_context(e.kind));
+        total_stage1 += m1[ctx].cost(r);
+        total_stage2 += m2[ctx].cost(r - pred);
+        num += double(r) * mk;
+        den += mk * mk;
+      }
+    }
+  }
+  std::printf("  second stage: %.0f -> %.0f bits\n", total_stage1, total_stage2);
+  const double vf = double(V) * seq->frame_count;
+  std::printf("  coefficient bits (ideal adaptive): current %.0f (%.3f bpfv), best w per k %.0f (%.3f), + nbr ctx %.0f (%.3f), + k-1 ctx %.0f (%.3f)\n",
+              total_current, total_current / vf, total_best_w, total_best_w / vf, total_ctx, total_ctx / vf, total_ctx2, total_ctx2 / vf);
+  std::printf("  actual coefficient bytes %zu (%.3f bpfv)\n", result->bytes.size() - only_basis,
+              8.0 * double(result->bytes.size() - only_basis) / vf);
+  return 0;
+}
