@@ -211,6 +211,12 @@ void encode_first_appearance_map(std::span<const uint32_t> map, std::vector<uint
 
 Result<std::vector<uint32_t>> decode_first_appearance_map(std::span<const uint8_t> bytes, uint32_t count,
                                                           uint32_t distinct_count, const char* what) {
+  // Each entry takes at least one coded decision: a count the stream cannot hold is refused
+  // before the map is allocated.
+  if (count > entropy::max_decisions_in(bytes.size())) {
+    return corrupt(std::string(what) + ": " + std::to_string(count) + " entries declared in a stream of " +
+                   std::to_string(bytes.size()) + " bytes");
+  }
   entropy::RangeDecoder decoder(bytes);
   entropy::BitModel is_new;
   entropy::UnsignedModel distance_back;

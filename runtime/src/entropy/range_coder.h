@@ -49,6 +49,12 @@ class BitModel {
   uint32_t slow_ = 1u << (kPrecisionBits - 1);
 };
 
+// An upper bound on the binary decisions that `bytes` of coded data can hold. The cheapest decision
+// costs -log2(1 - 48/65536) ~= 0.00106 bits (the most skewed probability a BitModel reaches), so a
+// byte holds fewer than 7,600 of them. Decoders compare declared counts against this before they
+// allocate: a count that passes is at most a few thousand times the input size.
+constexpr uint64_t max_decisions_in(size_t bytes) { return (uint64_t(bytes) + 8) * 8192; }
+
 class RangeEncoder {
  public:
   void encode_bit(BitModel& model, int bit);

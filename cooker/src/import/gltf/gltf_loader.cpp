@@ -166,6 +166,38 @@ Result<void> check_glb_layout(const std::vector<unsigned char>& bytes) {
   return {};
 }
 
+// tinygltf's JSON parser recurses once per nesting level, so a file of deeply nested arrays or
+// objects (e.g. in `extras`) overflows the stack inside the library. Real glTF needs a depth of about
+// ten; refuse anything deeper than this before tinygltf sees it.
+constexpr uint32_t kMaxJsonNesting = 256;
+
+Result<void> check_json_nesting(const unsigned char* text, size_t size) {
+  uint32_t depth = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < size; ++i) {
+    const unsigned char c = text[i];
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonNesting) {
+        return make_error(ErrorCode::limit_exceeded, "JSON nested deeper than " + std::to_string(kMaxJsonNesting) +
+                                                         " levels (at byte " + std::to_string(i) + ")");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return {};
+}
+
 std::string trimmed(std::string text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
   for (char& c : text) {
@@ -203,6 +235,14 @@ Result<LoadedModel> load_gltf_model(const std::string& path, uint64_t max_file_b
   bool ok = false;
   const bool binary = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;
   if (binary) CODDYAC_TRY(check_glb_layout(*bytes));
+  {
+    // The JSON text: the whole file, or a GLB's first chunk (its layout was checked just above).
+    const unsigned char* json = bytes->data() + (binary ? 20 : 0);
+    const size_t json_size = binary ? read_u32le(&(*bytes)[12]) : bytes->size();
+    if (Result<void> nesting = check_json_nesting(json, json_size); !nesting) {
+      return make_error(nesting.error().code, quoted(path) + ": " + nesting.error().message);
+    }
+  }
   try {
     if (binary) {
       ok = loader.LoadBinaryFromMemory(&loaded.model, &err, &warn, bytes->data(), static_cast<unsigned int>(bytes->size()),
