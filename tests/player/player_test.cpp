@@ -100,12 +100,14 @@ RgbaImage load(const fs::path& path) {
 }
 
 // The built-in sample, made and cooked by the project's tools (empty when they are not built).
+// Cooked at a small error (0.05 %), so the goldens show the sample itself and stay valid when the
+// rate control's choices at the default error change.
 fs::path cooked_sample(const fs::path& dir) {
   if (std::string(MAKE_SAMPLE_EXE).empty() || std::string(COOK_EXE).empty()) return {};
   const fs::path obj = dir / "sample-obj", cmp = dir / "sample.cmp";
   RunResult made = run(quote(MAKE_SAMPLE_EXE) + " " + quote(obj.string()), dir);
   EXPECT_EQ(made.status, 0) << made.output;
-  RunResult cooked = run(quote(COOK_EXE) + " " + quote(obj.string()) + " -o " + quote(cmp.string()) + " --quiet", dir);
+  RunResult cooked = run(quote(COOK_EXE) + " " + quote(obj.string()) + " -o " + quote(cmp.string()) + " --error 0.05 --quiet", dir);
   EXPECT_EQ(cooked.status, 0) << cooked.output;
   return made.status == 0 && cooked.status == 0 ? cmp : fs::path();
 }
