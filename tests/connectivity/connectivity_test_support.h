@@ -18,6 +18,7 @@
 #include <set>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace coddyac::test {
@@ -75,6 +76,113 @@ inline Mesh make_sphere(uint32_t around, uint32_t rings) {
   }
   for (uint32_t k = 0; k < around; ++k) m.add(south, id(inner - 1, k), id(inner - 1, k + 1));
   return m;
+}
+
+// Closed genus-0 surface of 12 n^2 triangles that is not regular: a cube with n x n quads per face,
+// each split by a random diagonal, then random edge flips (about `flips_per_edge` tries per edge)
+// that keep every valence in [4, 8], so valences spread over 4..8 like a remeshed scan. Vertices
+// are numbered face by face, row by row (spatially coherent, like most real meshes).
+inline Mesh make_irregular_sphere(uint32_t n, double flips_per_edge, std::mt19937& rng) {
+  Mesh m;
+  std::vector<uint32_t> id_of(size_t(n + 1) * (n + 1) * (n + 1), 0xFFFFFFFFu);
+  auto vertex = [&](uint32_t x, uint32_t y, uint32_t z) {
+    uint32_t& id = id_of[(size_t(z) * (n + 1) + y) * (n + 1) + x];
+    if (id == 0xFFFFFFFFu) id = m.vertex_count++;
+    return id;
+  };
+  // Each face as a map (u, v) -> cube point, with du x dv pointing outwards.
+  auto point = [&](int face, uint32_t u, uint32_t v) {
+    switch (face) {
+      case 0: return vertex(n, u, v);
+      case 1: return vertex(0, v, u);
+      case 2: return vertex(v, n, u);
+      case 3: return vertex(u, 0, v);
+      case 4: return vertex(u, v, n);
+      default: return vertex(v, u, 0);
+    }
+  };
+  for (int face = 0; face < 6; ++face) {
+    for (uint32_t v = 0; v < n; ++v) {
+      for (uint32_t u = 0; u < n; ++u) {
+        const uint32_t a = point(face, u, v), b = point(face, u + 1, v), c = point(face, u + 1, v + 1),
+                       d = point(face, u, v + 1);
+        if (rng() % 2) {
+          m.add(a, b, c);
+          m.add(a, c, d);
+        } else {
+          m.add(a, b, d);
+          m.add(b, c, d);
+        }
+      }
+    }
+  }
+  // Random flips over a directed-edge -> triangle map.
+  std::unordered_map<uint64_t, uint32_t> triangle_of;
+  auto key = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
+  std::vector<uint32_t> valence(m.vertex_count, 0);
+  for (uint32_t t = 0; t < m.triangle_count(); ++t) {
+    for (uint32_t k = 0; k < 3; ++k) {
+      triangle_of[key(m.triangles[3 * t + k], m.triangles[3 * t + (k + 1) % 3])] = t;
+      ++valence[m.triangles[3 * t + k]];
+    }
+  }
+  const uint64_t tries = uint64_t(flips_per_edge * double(m.triangles.size()) / 2);
+  for (uint64_t i = 0; i < tries; ++i) {
+    const uint32_t t1 = uint32_t(rng() % m.triangle_count());
+    const uint32_t k = uint32_t(rng() % 3);
+    uint32_t* p = &m.triangles[3 * t1];
+    const uint32_t a = p[k], b = p[(k + 1) % 3], c = p[(k + 2) % 3];
+    auto other = triangle_of.find(key(b, a));
+    if (other == triangle_of.end()) continue;
+    const uint32_t t2 = other->second;
+    uint32_t* q = &m.triangles[3 * t2];
+    uint32_t d = q[0] + q[1] + q[2] - a - b;
+    if (d == c || triangle_of.count(key(c, d)) || valence[a] <= 4 || valence[b] <= 4 || valence[c] >= 8 ||
+        valence[d] >= 8) {
+      continue;
+    }
+    // (a,b,c) + (b,a,d) -> (a,d,c) + (d,b,c).
+    for (uint32_t j = 0; j < 3; ++j) {
+      triangle_of.erase(key(p[j], p[(j + 1) % 3]));
+      triangle_of.erase(key(q[j], q[(j + 1) % 3]));
+    }
+    p[0] = a, p[1] = d, p[2] = c;
+    q[0] = d, q[1] = b, q[2] = c;
+    for (uint32_t j = 0; j < 3; ++j) {
+      triangle_of[key(p[j], p[(j + 1) % 3])] = t1;
+      triangle_of[key(q[j], q[(j + 1) % 3])] = t2;
+    }
+    --valence[a], --valence[b], ++valence[c], ++valence[d];
+  }
+  return m;
+}
+
+// Cuts `count` holes: each removes the triangles within a random number (1..max_radius) of
+// vertex rings around a random vertex (neighbouring holes may merge).
+inline void cut_patch_holes(Mesh& m, uint32_t count, uint32_t max_radius, std::mt19937& rng) {
+  for (uint32_t h = 0; h < count && m.triangle_count() > 0; ++h) {
+    std::vector<uint8_t> inside(m.vertex_count, 0);
+    inside[m.triangles[3 * (rng() % m.triangle_count())]] = 1;
+    const uint32_t radius = 1 + uint32_t(rng() % max_radius);
+    std::vector<uint8_t> removed(m.triangle_count(), 0);
+    for (uint32_t r = 0; r < radius; ++r) {
+      std::vector<uint8_t> grown = inside;
+      for (uint32_t t = 0; t < m.triangle_count(); ++t) {
+        const uint32_t* v = &m.triangles[3 * t];
+        if (inside[v[0]] || inside[v[1]] || inside[v[2]]) {
+          removed[t] = 1;
+          if (r + 1 < radius) grown[v[0]] = grown[v[1]] = grown[v[2]] = 1;
+        }
+      }
+      inside = std::move(grown);
+    }
+    std::vector<uint32_t> kept;
+    kept.reserve(m.triangles.size());
+    for (uint32_t t = 0; t < m.triangle_count(); ++t) {
+      if (!removed[t]) kept.insert(kept.end(), m.triangles.begin() + 3 * t, m.triangles.begin() + 3 * t + 3);
+    }
+    m.triangles = std::move(kept);
+  }
 }
 
 inline Mesh make_tetrahedron() {

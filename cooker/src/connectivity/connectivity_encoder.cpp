@@ -23,25 +23,38 @@ using coddyac::connectivity::StreamModels;
 using coddyac::connectivity::TraversalBuilder;
 using connectivity::ClosedMesh;
 
-// Answers the traversal's questions from the closed mesh and writes each answer to the stream.
+// One decision of the traversal as the encoder took it; coded after the traversal, when it is
+// known whether the stream can be "plain" (no veto, skip or explicit-partner decisions at all).
+enum class Decision : uint8_t { start, symbol, skip, veto, veto_split_left, glue };
+struct LoggedDecision {
+  Decision kind;
+  uint8_t value;         // the bit, or the CLERS symbol (+ 8 when its C makes a dummy vertex)
+  uint32_t partner = 0;  // glue with value 1: the partner corner, coded below `limit`
+  uint32_t limit = 0;
+};
+
+// Answers the traversal's questions from the closed mesh and logs each answer.
 class MeshSource {
  public:
-  MeshSource(const ClosedMesh& mesh, entropy::RangeEncoder& encoder, StreamModels& models)
+  explicit MeshSource(const ClosedMesh& mesh)
       : mesh_(mesh),
-        encoder_(encoder),
-        models_(models),
         mesh_corner_(size_t(mesh.triangle_count) * 3),
         decoder_corner_(size_t(mesh.triangle_count) * 3),
         triangle_done_(mesh.triangle_count, 0),
-        vertex_done_(mesh.vertex_input.size(), 0) {}
+        vertex_done_(mesh.vertex_input.size(), 0) {
+    log_.reserve(size_t(mesh.triangle_count) * 2);
+  }
 
   bool done(uint32_t mesh_triangle) const { return triangle_done_[mesh_triangle] != 0; }
   void set_next_start(uint32_t mesh_triangle) { next_start_ = mesh_triangle; }
   void set_hard_edges(const std::vector<uint8_t>* hard_edges) { hard_edges_ = hard_edges; }
   // Decoder corner -> mesh corner, complete once every triangle is traversed.
   const std::vector<uint32_t>& mesh_corner() const { return mesh_corner_; }
+  const std::vector<LoggedDecision>& log() const { return log_; }
   uint32_t symbol_count(int symbol) const { return counts_[symbol]; }
   uint32_t vetoes() const { return vetoes_; }
+  // True when every answer is the one a plain stream implies (see connectivity_decoder.cpp).
+  bool plain() const { return !irregular_; }
 
   void start_run(uint32_t t) {
     triangle_done_[next_start_] = 1;
@@ -54,7 +67,7 @@ class MeshSource {
 
   bool traverse_from_start(uint32_t t) {
     const bool go = !triangle_done_[mesh_.opposite[mesh_corner_[3 * t]] / 3];
-    encoder_.encode_bit(models_.traverse_start, go ? 1 : 0);
+    log_.push_back({Decision::start, uint8_t(go ? 1 : 0)});
     return go;
   }
 
@@ -69,30 +82,34 @@ class MeshSource {
     decoder_corner_[prev_corner(tip)] = 3 * t + 2;
     triangle_done_[tip / 3] = 1;
     int symbol;
+    uint8_t dummy = 0;
     const uint32_t v = mesh_.corner_vertex[tip];
     if (!vertex_done_[v]) {
       vertex_done_[v] = 1;
       symbol = kSymbolC;
+      dummy = mesh_.vertex_input[v] == connectivity::kHoleVertex ? 8 : 0;
     } else {
       const bool right_done = triangle_done_[mesh_.opposite[next_corner(tip)] / 3] != 0;
       const bool left_done = triangle_done_[mesh_.opposite[prev_corner(tip)] / 3] != 0;
       symbol = right_done ? (left_done ? kSymbolE : kSymbolR) : (left_done ? kSymbolL : kSymbolS);
     }
-    models_.clers.encode(encoder_, symbol);
+    log_.push_back({Decision::symbol, uint8_t(symbol + dummy)});
     ++counts_[symbol];
     return symbol;
   }
 
   bool skip_left(uint32_t gate) {
     const bool skip = triangle_done_[mesh_.opposite[mesh_corner_[gate]] / 3] != 0;
-    encoder_.encode_bit(models_.skip_left, skip ? 1 : 0);
+    log_.push_back({Decision::skip, uint8_t(skip ? 1 : 0)});
+    irregular_ |= skip;
     return skip;
   }
 
-  bool accept_zip(uint32_t free_zip, uint32_t passive) {
+  bool accept_zip(uint32_t free_zip, uint32_t passive, bool split_left) {
     const bool right = mesh_.opposite[mesh_corner_[free_zip]] == mesh_corner_[passive];
-    encoder_.encode_bit(models_.zip_veto, right ? 0 : 1);
+    log_.push_back({split_left ? Decision::veto_split_left : Decision::veto, uint8_t(right ? 0 : 1)});
     vetoes_ += right ? 0u : 1u;
+    irregular_ |= right == split_left;
     return right;
   }
 
@@ -103,10 +120,13 @@ class MeshSource {
     const uint32_t mesh_partner = mesh_.opposite[mesh_corner_[free_zip]];
     const bool known = hard_edges_ && triangle_done_[mesh_partner / 3] != 0 &&
                        ((*hard_edges_)[free_zip] || (*hard_edges_)[decoder_corner_[mesh_partner]]);
-    encoder_.encode_bit(models_.explicit_glue, known ? 1 : 0);
-    if (!known) return false;
+    irregular_ |= hard_edges_ != nullptr;
+    if (!known) {
+      log_.push_back({Decision::glue, 0});
+      return false;
+    }
     partner = decoder_corner_[mesh_partner];
-    encoder_.encode_direct_bits(partner, coddyac::connectivity::index_bits(corner_limit));
+    log_.push_back({Decision::glue, 1, partner, corner_limit});
     ++explicit_;
     return true;
   }
@@ -114,18 +134,62 @@ class MeshSource {
 
  private:
   const ClosedMesh& mesh_;
-  entropy::RangeEncoder& encoder_;
-  StreamModels& models_;
   std::vector<uint32_t> mesh_corner_;
   std::vector<uint32_t> decoder_corner_;
   std::vector<uint8_t> triangle_done_;
   std::vector<uint8_t> vertex_done_;
+  std::vector<LoggedDecision> log_;
   uint32_t next_start_ = 0;
   const std::vector<uint8_t>* hard_edges_ = nullptr;
   uint32_t counts_[5] = {};
   uint32_t vetoes_ = 0;
   uint32_t explicit_ = 0;
+  bool irregular_ = false;
 };
+
+// Codes the logged traversal (stream parts 0 and 1): `plain` leaves out every decision that a
+// plain stream implies.
+void code_traversal(const std::vector<LoggedDecision>& log, bool plain, uint32_t holes, entropy::RangeEncoder& encoder,
+                    StreamModels& models) {
+  using namespace coddyac::connectivity;
+  // C symbols between dummies, in stream order.
+  std::vector<uint32_t> hole_gaps;
+  uint32_t gap = 0;
+  for (const LoggedDecision& d : log) {
+    if (d.kind != Decision::symbol || (d.value & 7) != kSymbolC) continue;
+    if (d.value & 8) {
+      hole_gaps.push_back(gap);
+      gap = 0;
+    } else {
+      ++gap;
+    }
+  }
+  encoder.encode_direct_bits(plain ? 1 : 0, 1);
+  models.hole_count.encode(encoder, holes);
+  size_t next_gap = 0;
+  if (holes > 0) models.hole_gap.encode(encoder, hole_gaps[next_gap++]);
+  for (const LoggedDecision& d : log) {
+    switch (d.kind) {
+      case Decision::start: encoder.encode_bit(models.traverse_start, d.value); break;
+      case Decision::symbol:
+        models.clers.encode(encoder, d.value & 7);
+        if ((d.value & 8) && next_gap < hole_gaps.size()) models.hole_gap.encode(encoder, hole_gaps[next_gap++]);
+        break;
+      case Decision::skip:
+        if (!plain) encoder.encode_bit(models.skip_left, d.value);
+        break;
+      case Decision::veto:
+      case Decision::veto_split_left:
+        if (!plain) encoder.encode_bit(models.zip_veto[d.kind == Decision::veto_split_left ? 1 : 0], d.value);
+        break;
+      case Decision::glue:
+        if (plain) break;
+        encoder.encode_bit(models.explicit_glue, d.value);
+        if (d.value) encoder.encode_direct_bits(d.partner, index_bits(d.limit));
+        break;
+    }
+  }
+}
 
 void put_u32(std::vector<uint8_t>& out, uint32_t value) {
   for (int i = 0; i < 4; ++i) out.push_back(uint8_t(value >> (8 * i)));
@@ -166,14 +230,12 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   // The traversal, run a second time when plain zipping leaves edges unglued (handles): then an
   // explicit partner is offered at the first failed zip of each of those edges.
   struct Pass {
-    entropy::RangeEncoder encoder;
-    StreamModels models;
     std::unique_ptr<MeshSource> source;
     std::unique_ptr<TraversalBuilder> builder;
   };
   auto traverse = [&](const std::vector<uint8_t>* hard_edges) -> std::unique_ptr<Pass> {
     auto pass = std::make_unique<Pass>();
-    pass->source = std::make_unique<MeshSource>(mesh, pass->encoder, pass->models);
+    pass->source = std::make_unique<MeshSource>(mesh);
     pass->builder = std::make_unique<TraversalBuilder>(mesh.triangle_count);
     pass->source->set_hard_edges(hard_edges);
     // Runs start at the first untraversed triangle: real triangles come first in the closed mesh.
@@ -188,15 +250,19 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   std::unique_ptr<Pass> pass = traverse(nullptr);
   if (!pass) return internal("traversal does not cover the mesh");
   std::vector<uint8_t> hard_edges;
-  for (int32_t o : pass->builder->opposite()) hard_edges.push_back(o < 0 ? 1 : 0);
-  if (std::find(hard_edges.begin(), hard_edges.end(), uint8_t(1)) != hard_edges.end()) {
+  bool any_hard = false;
+  for (int32_t o : pass->builder->opposite()) any_hard |= o < 0;
+  if (any_hard) {
+    for (int32_t o : pass->builder->opposite()) hard_edges.push_back(o < 0 ? 1 : 0);
     pass = traverse(&hard_edges);
     if (!pass) return internal("traversal does not cover the mesh");
   }
-  entropy::RangeEncoder& encoder = pass->encoder;
-  StreamModels& models = pass->models;
   MeshSource& source = *pass->source;
   TraversalBuilder& builder = *pass->builder;
+  const bool plain = !any_hard && source.plain();
+  entropy::RangeEncoder encoder;
+  StreamModels models;
+  code_traversal(source.log(), plain, mesh.holes, encoder, models);
 
   // Edges the zips could not glue: explicit pairs.
   const uint32_t corners = 3 * mesh.triangle_count;
@@ -210,7 +276,8 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     const uint32_t d = decoder_corner[mesh.opposite[mesh_corner[c]]];
     if (d > c) pairs.insert(pairs.end(), {c, d});
   }
-  models.pair_count.encode(encoder, uint32_t(pairs.size() / 2));
+  if (plain && !pairs.empty()) return internal("plain stream with explicit gluings");
+  if (!plain) models.pair_count.encode(encoder, uint32_t(pairs.size() / 2));
   const int corner_bits = index_bits(corners);
   uint32_t previous_first = 0;
   for (size_t i = 0; i < pairs.size(); i += 2) {
@@ -238,21 +305,27 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     if (v != actual) return internal("decoded vertex spans two mesh vertices");
   }
   std::vector<uint8_t> input_seen(vertex_count, 0);
+  uint32_t cuts = 0;
+  for (uint32_t v = 0; v < vertex_total; ++v) {
+    const uint32_t input = mesh.vertex_input[mesh_vertex[v]];
+    if (input == connectivity::kHoleVertex) continue;
+    cuts += input_seen[input];
+    input_seen[input] = 1;
+  }
+  models.cut_count.encode(encoder, cuts);
+  std::fill(input_seen.begin(), input_seen.end(), uint8_t(0));
   const int input_bits = index_bits(vertex_count);
   int64_t previous = -1;
   for (uint32_t v = 0; v < vertex_total; ++v) {
     const uint32_t input = mesh.vertex_input[mesh_vertex[v]];
-    if (input == connectivity::kHoleVertex) {
-      encoder.encode_bit(models.vertex_special, 1);
-      encoder.encode_bit(models.vertex_dummy, 1);
-    } else if (!input_seen[input]) {
+    if (input == connectivity::kHoleVertex) continue;
+    if (!input_seen[input]) {
       input_seen[input] = 1;
-      encoder.encode_bit(models.vertex_special, 0);
+      if (cuts > 0) encoder.encode_bit(models.vertex_cut, 0);
       models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
       previous = input;
     } else {
-      encoder.encode_bit(models.vertex_special, 1);
-      encoder.encode_bit(models.vertex_dummy, 0);
+      encoder.encode_bit(models.vertex_cut, 1);
       encoder.encode_direct_bits(input, input_bits);
     }
   }
@@ -265,6 +338,14 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     const uint32_t third = d[2] == d[0] ? 0 : d[2] == d[1] ? 1 : 2;
     encoder.encode_direct_bits(third, 2);
     if (third == 2) encoder.encode_direct_bits(d[2], input_bits);
+    input_seen[d[0]] = input_seen[d[1]] = input_seen[d[2]] = 1;
+  }
+  uint32_t isolated = 0;
+  for (uint32_t i = 0; i < vertex_count; ++i) isolated += input_seen[i] ? 0u : 1u;
+  for (uint32_t left = isolated; left > 0;) {
+    const int chunk = int(std::min<uint32_t>(left, 32));
+    encoder.encode_direct_bits(uint32_t((uint64_t(1) << chunk) - 1), chunk);
+    left -= uint32_t(chunk);
   }
 
   std::vector<uint8_t> out;
@@ -296,7 +377,9 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     stats->zip_vetoes = source.vetoes();
     stats->explicit_gluings = uint32_t(pairs.size() / 2) + source.early_gluings();
     const size_t input_triangles = triangles.size() / 3;
-    stats->bits_per_triangle = input_triangles ? double(out.size()) * 8.0 / double(input_triangles) : 0.0;
+    stats->total_bits_per_triangle = input_triangles ? double(out.size()) * 8.0 / double(input_triangles) : 0.0;
+    stats->bits_per_triangle = input_triangles ? double(traversal_bytes) * 8.0 / double(input_triangles) : 0.0;
+    stats->vertex_map_bits_per_vertex = vertex_count ? double(stats->vertex_map_bytes) * 8.0 / double(vertex_count) : 0.0;
   }
   return out;
 }

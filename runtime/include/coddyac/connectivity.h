@@ -38,9 +38,29 @@ struct ConnectivityLimits {
   uint32_t max_triangles = 1u << 27;
 };
 
+// The counts a connectivity stream declares, read from its header without decoding anything
+// (a container can compare them with its own counts before paying for a decode).
+struct ConnectivityHeader {
+  uint32_t input_vertex_count = 0;     // = DecodedConnectivity::input_vertex_count
+  uint32_t traversal_triangles = 0;    // real triangles + hole-closing triangles (not decoded)
+  uint32_t degenerate_triangles = 0;   // triangles with a repeated index
+  // Upper bound of DecodedConnectivity::triangle_count(): the exact count is known only after
+  // decoding, since the hole-closing triangles are dropped.
+  uint64_t max_triangle_count() const { return uint64_t(traversal_triangles) + degenerate_triangles; }
+};
+
+// Reads and checks the header: magic, version, and that the declared counts are within `limits`
+// and can be held by the bytes present (the same checks decode_connectivity makes before it
+// allocates). Safe for untrusted input; allocates nothing.
+Result<ConnectivityHeader> read_connectivity_header(std::span<const uint8_t> bytes,
+                                                    const ConnectivityLimits& limits = {});
+
 // Decodes a connectivity bitstream produced by coddyac::cooker::encode_connectivity.
 // Safe for untrusted input: never reads outside `bytes`, checks every count against the bytes
 // present and the limits before allocating, and returns an error (never crashes) on bad data.
+// Allocation is bounded by the payload: every vertex is in a triangle or costs at least one bit
+// (isolated vertices), and every triangle costs at least one adaptive decision (> 1/8000 byte).
+// Thread safety: reentrant, no shared state.
 Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes,
                                                 const ConnectivityLimits& limits = {});
 

@@ -1,32 +1,40 @@
 // Connectivity decoder: Edgebreaker (CLERS) bitstream to triangles in traversal order.
 //
-// Stream layout (version 1)
+// Stream layout (version 2)
 // -------------------------
 //   bytes 0..2   magic "EBK"
-//   byte  3      version (1)
+//   byte  3      version (2)
 //   bytes 4..7   input vertex count n            (little-endian u32)
 //   bytes 8..11  traversal triangle count T      (real triangles + hole fan triangles)
 //   bytes 12..15 degenerate triangle count D     (triangles with a repeated index, kept aside)
 //   bytes 16..   one range-coded payload (entropy/range_coder.h), in this order:
+//     0. one direct bit "plain": the traversal needs no zip vetoes (except onto S left edges,
+//        which are then always refused), no skips and no explicit gluings (every mesh without
+//        handles); then the number H of hole dummy vertices and, when H > 0, the number of C
+//        symbols before the first dummy.
 //     1. runs, until T triangles exist. Each run: its start triangle, one bit "traverse"
 //        (StreamModels::traverse_start), then the Edgebreaker traversal as the decisions of
 //        TraversalBuilder (edgebreaker_core.h) in the order it asks for them: a CLERS symbol per
-//        triangle (context: the two previous symbols), a veto bit per proposed zip, per failed
-//        zip a bit "explicit partner" and then the partner corner (index_bits(3 * triangles so
-//        far) direct bits: this is how handles are coded), a skip bit per S left gate taken from
-//        the stack while still unglued.
-//     2. explicit gluings of the edges still free after the traversal (handles the zips could not
-//        find): count P, then P pairs (first corner as gap from the previous first corner + 1,
-//        second corner in index_bits(3T) direct bits).
-//     3. the vertex map, one entry per vertex of the glued corner table (vertices numbered by
-//        smallest corner): bit "special"; not special: the first copy of an input vertex, coded
-//        as its index minus (previous first copy + 1); special: bit "dummy" (the vertex that
-//        closes a hole: the encoder fans every boundary loop to one dummy vertex; its triangles
-//        are dropped here), else a cut copy of an already-seen input vertex (index_bits(n) direct
-//        bits).
+//        triangle (context: the two previous symbols); after the C that creates a dummy vertex
+//        (the vertex that closes a hole: the encoder fans every boundary loop to one dummy; its
+//        triangles are dropped here), the count of C symbols to the next dummy. Unless "plain":
+//        a veto bit per proposed zip (context: onto an S left edge or not), per failed zip a bit
+//        "explicit partner" and then the partner corner (index_bits(3 * triangles so far) direct
+//        bits: this is how handles are coded), a skip bit per S left gate taken from the stack
+//        while still unglued.
+//     2. unless "plain": explicit gluings of the edges still free after the traversal (handles
+//        the zips could not find): count P, then P pairs (first corner as gap from the previous
+//        first corner + 1, second corner in index_bits(3T) direct bits).
+//     3. the vertex map, one entry per non-dummy vertex of the glued corner table (vertices
+//        numbered by smallest corner): the count of cut copies, then per entry, when that count
+//        is not 0, a bit "cut copy"; a first copy of an input vertex is coded as its index minus
+//        (previous first copy + 1), a cut copy of an already-seen input vertex as index_bits(n)
+//        direct bits.
 //     4. D degenerate triangles: first index (index_bits(n) direct bits), one direct bit "second
 //        equals first" (else its index), two direct bits for the third (0: equals first, 1: equals
 //        second, 2: own index follows).
+//     5. one direct bit 1 per isolated input vertex (in no triangle): they are implied, but this
+//        makes each cost a bit, so the vertex count is bounded by the bytes present.
 // Output: the real triangles in traversal order (a triangle whose neighbours all come later is
 // held back until one of them is out, so every triangle but a component's first shares an edge
 // with an earlier one), then the degenerate triangles; vertices numbered by first appearance;
@@ -37,6 +45,7 @@
 
 #include <coddyac/connectivity.h>
 
+#include <algorithm>
 #include <string>
 
 namespace coddyac {
@@ -54,14 +63,32 @@ uint32_t read_u32(std::span<const uint8_t> bytes, size_t offset) {
 struct StreamSource {
   entropy::RangeDecoder& decoder;
   StreamModels& models;
+  bool plain = false;
+  uint32_t holes_left = 0;
+  uint32_t c_until_hole = 0;
+  std::vector<uint32_t> dummy_corners;  // tip corner of each C that made a dummy vertex
 
   void start_run(uint32_t) {}
   bool traverse_from_start(uint32_t) { return decoder.decode_bit(models.traverse_start) != 0; }
-  int symbol(uint32_t, uint32_t) { return models.clers.decode(decoder); }
-  bool skip_left(uint32_t) { return decoder.decode_bit(models.skip_left) != 0; }
-  bool accept_zip(uint32_t, uint32_t) { return decoder.decode_bit(models.zip_veto) == 0; }
+  int symbol(uint32_t triangle, uint32_t) {
+    const int symbol = models.clers.decode(decoder);
+    if (symbol == connectivity::kSymbolC && holes_left > 0) {
+      if (c_until_hole == 0) {
+        dummy_corners.push_back(3 * triangle);
+        if (--holes_left > 0) c_until_hole = models.hole_gap.decode(decoder);
+      } else {
+        --c_until_hole;
+      }
+    }
+    return symbol;
+  }
+  bool skip_left(uint32_t) { return !plain && decoder.decode_bit(models.skip_left) != 0; }
+  bool accept_zip(uint32_t, uint32_t, bool split_left) {
+    if (plain) return !split_left;
+    return decoder.decode_bit(models.zip_veto[split_left ? 1 : 0]) == 0;
+  }
   bool explicit_partner(uint32_t, uint32_t corner_limit, uint32_t& partner) {
-    if (!decoder.decode_bit(models.explicit_glue)) return false;
+    if (plain || !decoder.decode_bit(models.explicit_glue)) return false;
     partner = decoder.decode_direct_bits(connectivity::index_bits(corner_limit));
     return true;
   }
@@ -74,7 +101,7 @@ constexpr uint32_t kDummyVertex = 0xFFFFFFFEu;
 
 }  // namespace
 
-Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, const ConnectivityLimits& limits) {
+Result<ConnectivityHeader> read_connectivity_header(std::span<const uint8_t> bytes, const ConnectivityLimits& limits) {
   using namespace connectivity;
   if (bytes.size() < kHeaderSize) {
     return make_error(ErrorCode::truncated, "connectivity: " + std::to_string(bytes.size()) +
@@ -84,44 +111,73 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   if (bytes[3] != kVersion) {
     return make_error(ErrorCode::unsupported, "connectivity: stream version " + std::to_string(bytes[3]));
   }
-  const uint32_t input_vertices = read_u32(bytes, 4);
-  const uint32_t triangles = read_u32(bytes, 8);
-  const uint32_t degenerates = read_u32(bytes, 12);
-  const std::span<const uint8_t> payload = bytes.subspan(kHeaderSize);
-  const uint64_t payload_bytes = payload.size() + 8;
-
+  ConnectivityHeader header;
+  header.input_vertex_count = read_u32(bytes, 4);
+  header.traversal_triangles = read_u32(bytes, 8);
+  header.degenerate_triangles = read_u32(bytes, 12);
+  const uint32_t input_vertices = header.input_vertex_count;
+  const uint32_t triangles = header.traversal_triangles;
+  const uint32_t degenerates = header.degenerate_triangles;
+  const uint64_t payload_bytes = bytes.size() - kHeaderSize + 8;
   if (input_vertices > limits.max_vertices) {
     return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(input_vertices) +
                                                      " vertices, limit " + std::to_string(limits.max_vertices));
   }
-  if (uint64_t(triangles) + degenerates > limits.max_triangles) {
-    return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(uint64_t(triangles) + degenerates) +
+  if (header.max_triangle_count() > limits.max_triangles) {
+    return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(header.max_triangle_count()) +
                                                      " triangles, limit " + std::to_string(limits.max_triangles));
   }
   if (uint64_t(triangles) > payload_bytes * kMaxTrianglesPerByte || uint64_t(degenerates) > payload_bytes * 4) {
-    return make_error(ErrorCode::truncated, "connectivity: " + std::to_string(payload.size()) +
+    return make_error(ErrorCode::truncated, "connectivity: " + std::to_string(bytes.size() - kHeaderSize) +
                                                 " payload bytes cannot hold the declared triangle counts");
+  }
+  // Vertices are in triangles or isolated, and each isolated vertex costs a bit.
+  if (uint64_t(input_vertices) > 3 * (uint64_t(triangles) + degenerates) + payload_bytes * kMaxIsolatedPerByte) {
+    return make_error(ErrorCode::truncated, "connectivity: " + std::to_string(bytes.size() - kHeaderSize) +
+                                                " payload bytes cannot hold " + std::to_string(input_vertices) +
+                                                " vertices over " + std::to_string(header.max_triangle_count()) +
+                                                " triangles");
   }
   if (triangles > 0 && input_vertices < 3) return corrupt("triangles over fewer than 3 vertices");
   if (degenerates > 0 && input_vertices == 0) return corrupt("degenerate triangles without vertices");
+  return header;
+}
+
+Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, const ConnectivityLimits& limits) {
+  using namespace connectivity;
+  auto header = read_connectivity_header(bytes, limits);
+  if (!header) return header.error();
+  const uint32_t input_vertices = header->input_vertex_count;
+  const uint32_t triangles = header->traversal_triangles;
+  const uint32_t degenerates = header->degenerate_triangles;
+  const std::span<const uint8_t> payload = bytes.subspan(kHeaderSize);
 
   entropy::RangeDecoder decoder(payload);
   StreamModels models;
 
+  StreamSource source{decoder, models, false, 0, 0, {}};
+  source.plain = decoder.decode_direct_bits(1) != 0;
+  source.holes_left = models.hole_count.decode(decoder);
+  if (source.holes_left > triangles) return corrupt("more holes than triangles");
+  if (source.holes_left > 0) source.c_until_hole = models.hole_gap.decode(decoder);
+  if (decoder.failed()) return corrupt("stream ends in its flags");
+
   // 1. The traversal.
   TraversalBuilder builder(triangles);
-  StreamSource source{decoder, models};
   while (builder.triangle_count() < triangles) {
     if (!builder.run(source) || decoder.failed()) return corrupt("traversal needs more triangles than declared");
   }
   if (decoder.failed()) return corrupt("traversal symbols run past the end of the data");
+  if (source.holes_left > 0) return corrupt("fewer dummy vertices than declared holes");
   std::vector<int32_t>& opposite = builder.opposite();
   const uint32_t corners = 3 * triangles;
 
   // 2. Explicit gluings.
   uint32_t free_corners = 0;
-  for (uint32_t c = 0; c < corners; ++c) free_corners += opposite[c] < 0 ? 1u : 0u;
-  const uint32_t pairs = models.pair_count.decode(decoder);
+  if (!source.plain) {
+    for (uint32_t c = 0; c < corners; ++c) free_corners += opposite[c] < 0 ? 1u : 0u;
+  }
+  const uint32_t pairs = source.plain ? 0 : models.pair_count.decode(decoder);
   if (decoder.failed() || pairs > free_corners / 2) return corrupt("bad count of explicit edge gluings");
   const int corner_bits = index_bits(corners);
   uint64_t first = 0;
@@ -143,12 +199,17 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   }
 
   // 3. Vertex map.
+  std::vector<uint32_t> vertex_input(vertex_count, 0);
+  for (uint32_t corner : source.dummy_corners) vertex_input[vertex_of_corner[corner]] = kDummyVertex;
+  const uint32_t cuts = models.cut_count.decode(decoder);
+  if (decoder.failed() || cuts > vertex_count) return corrupt("bad count of cut vertex copies");
   std::vector<uint8_t> input_seen(input_vertices, 0);
-  std::vector<uint32_t> vertex_input(vertex_count);
   const int input_bits = index_bits(input_vertices);
   int64_t previous = -1;
+  uint32_t cuts_seen = 0;
   for (uint32_t v = 0; v < vertex_count; ++v) {
-    if (!decoder.decode_bit(models.vertex_special)) {
+    if (vertex_input[v] == kDummyVertex) continue;
+    if (cuts == 0 || !decoder.decode_bit(models.vertex_cut)) {
       const int64_t index = previous + 1 + models.vertex_step.decode(decoder);
       if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
         return corrupt("vertex map entry " + std::to_string(v) + " is not a new input vertex");
@@ -156,17 +217,16 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
       input_seen[size_t(index)] = 1;
       vertex_input[v] = uint32_t(index);
       previous = index;
-    } else if (decoder.decode_bit(models.vertex_dummy)) {
-      vertex_input[v] = kDummyVertex;
     } else {
       const uint32_t index = decoder.decode_direct_bits(input_bits);
-      if (index >= input_vertices || !input_seen[index]) {
-        return corrupt("vertex map entry " + std::to_string(v) + " copies an unseen input vertex");
+      if (index >= input_vertices || !input_seen[index] || ++cuts_seen > cuts) {
+        return corrupt("vertex map entry " + std::to_string(v) + " is not a copy of a seen input vertex");
       }
       vertex_input[v] = index;
     }
     if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
   }
+  if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
 
   // 4. Degenerate triangles.
   std::vector<uint32_t> degenerate(size_t(degenerates) * 3);
@@ -180,6 +240,18 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
       return corrupt("degenerate triangle " + std::to_string(i) + " is invalid");
     }
     if (decoder.failed()) return corrupt("degenerate triangles run past the end of the data");
+    input_seen[d[0]] = input_seen[d[1]] = input_seen[d[2]] = 1;
+  }
+
+  // 5. Isolated vertices: one bit each.
+  uint32_t isolated = 0;
+  for (uint32_t i = 0; i < input_vertices; ++i) isolated += input_seen[i] ? 0u : 1u;
+  for (uint32_t left = isolated; left > 0;) {
+    const int chunk = int(std::min<uint32_t>(left, 32));
+    if (decoder.decode_direct_bits(chunk) != uint32_t((uint64_t(1) << chunk) - 1) || decoder.failed()) {
+      return corrupt("isolated vertices missing from the data");
+    }
+    left -= uint32_t(chunk);
   }
 
   // Output order: real triangles in traversal order, each held back until it can share an edge

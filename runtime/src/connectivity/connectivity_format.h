@@ -12,13 +12,16 @@
 namespace coddyac::connectivity {
 
 constexpr uint8_t kMagic[3] = {'E', 'B', 'K'};
-constexpr uint8_t kVersion = 1;
+constexpr uint8_t kVersion = 2;
 constexpr size_t kHeaderSize = 16;
 
 // Every triangle costs at least one adaptive binary decision, which costs at least
 // -log2(1 - 48/65536) > 1/1000 bits; a stream of n payload bytes therefore holds fewer than
 // (n + 8) * 8000 triangles. Checked before allocating.
 constexpr uint64_t kMaxTrianglesPerByte = 8000;
+// Every input vertex is in a triangle (three per triangle at most) or isolated, and each isolated
+// vertex costs one direct bit: the vertex count is bounded by the bytes present too.
+constexpr uint64_t kMaxIsolatedPerByte = 8;
 
 // Width of a direct-coded index below `count` (0 for count <= 1).
 inline int index_bits(uint64_t count) { return count <= 1 ? 0 : int(std::bit_width(count - 1)); }
@@ -64,12 +67,14 @@ struct StreamModels {
   ClersModel clers;
   entropy::BitModel traverse_start;  // a run goes on past its start triangle
   entropy::BitModel skip_left;       // an S left gate whose triangle was reached another way
-  entropy::BitModel zip_veto;        // a proposed zip is wrong (meshes with handles)
+  entropy::BitModel zip_veto[2];     // a proposed zip is wrong; [1]: onto an S left edge
   entropy::BitModel explicit_glue;   // a failed zip is replaced by an explicit partner
   entropy::UnsignedModel pair_count;
   entropy::UnsignedModel pair_gap;
-  entropy::BitModel vertex_special;  // vertex map entry is not the first copy of an input vertex
-  entropy::BitModel vertex_dummy;    // ... and is a hole's dummy vertex (else a cut copy)
+  entropy::UnsignedModel hole_count;  // dummy vertices (one per boundary loop)
+  entropy::UnsignedModel hole_gap;    // C symbols between two dummy vertices
+  entropy::UnsignedModel cut_count;   // vertex map entries that copy an input vertex already seen
+  entropy::BitModel vertex_cut;       // vertex map entry is a cut copy (coded only when cut_count > 0)
   entropy::IntegerModel vertex_step;  // first copy: input index minus (previous first copy + 1)
 };
 

@@ -30,16 +30,19 @@ inline uint32_t prev_corner(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
 enum Clers : int { kSymbolC = 0, kSymbolR = 1, kSymbolL = 2, kSymbolE = 3, kSymbolS = 4, kSymbolInvalid = 5 };
 
 // Opposite-table values of corners whose edge is not glued yet.
-constexpr int32_t kFreePassive = -1;  // left edge of C or S, edges of a start triangle
-constexpr int32_t kFreeZip = -2;      // bounding edge of L, R, E: zips onto a passive neighbour
-constexpr int32_t kGatePending = -3;  // the gate the traversal attaches to next
+constexpr int32_t kFreePassive = -1;    // left edge of C, edges of a start triangle
+constexpr int32_t kFreeZip = -2;        // bounding edge of L, R, E: zips onto a passive neighbour
+constexpr int32_t kGatePending = -3;    // the gate the traversal attaches to next
+constexpr int32_t kFreeSplitLeft = -4;  // left edge of S, waiting on the stack: passive too, but a
+                                        // zip onto it is right only across a handle
 
 // A Source must provide:
 //   void start_run(uint32_t triangle);                  a run begins with this (unglued) triangle
 //   bool traverse_from_start(uint32_t triangle);         whether the run goes on past it
 //   int  symbol(uint32_t triangle, uint32_t gate);      CLERS of the triangle just glued to gate
 //   bool skip_left(uint32_t gate);                       an unglued S left gate whose triangle came already
-//   bool accept_zip(uint32_t free_zip, uint32_t passive);  whether to glue these two edges
+//   bool accept_zip(uint32_t free_zip, uint32_t passive, bool split_left);  whether to glue these
+//        two edges (`split_left`: the passive edge is an S left edge still on the stack)
 //   bool explicit_partner(uint32_t free_zip, uint32_t corner_limit, uint32_t& partner);
 //        when a zip fails: whether the edge is glued now to `partner` (< corner_limit) instead
 // Explicit partners are how handles are coded: the zip cannot see across a handle, and one early
@@ -95,7 +98,7 @@ class TraversalBuilder {
           opposite_[tip + 1] = kGatePending;
           // The left edge stays zippable while the right branch runs: on a surface with handles
           // the right branch can reach the left side, and then the left branch is skipped.
-          opposite_[tip + 2] = kFreePassive;
+          opposite_[tip + 2] = kFreeSplitLeft;
           stack_.push_back(tip + 2);
           gate = tip + 1;
           continue;
@@ -127,7 +130,8 @@ class TraversalBuilder {
     for (;;) {
       uint32_t b = next_corner(c);
       while (opposite_[b] >= 0) b = next_corner(uint32_t(opposite_[b]));
-      if (opposite_[b] != kFreePassive || !source.accept_zip(c, b)) {
+      const int32_t kind = opposite_[b];
+      if ((kind != kFreePassive && kind != kFreeSplitLeft) || !source.accept_zip(c, b, kind == kFreeSplitLeft)) {
         const uint32_t limit = 3 * triangle_count_;
         if (!source.explicit_partner(c, limit, b)) return true;
         if (b >= limit || b == c || opposite_[b] >= 0 || opposite_[b] == kGatePending) return false;

@@ -1,6 +1,9 @@
-// Connectivity codec benchmark: bits per triangle (total, traversal only, vertex map) and encode /
-// decode speed on one core (thread CPU time, best of several runs), on the chicken and horse rest meshes (when ../shared/assets is there)
-// and on a generated 200k-triangle sphere with holes. Prints a table; asserts nothing.
+// Connectivity codec benchmark: the Edgebreaker connectivity in bits per triangle (traversal: CLERS,
+// holes, handles), the vertex map (input vertex order) in bits per vertex, the whole stream in bits
+// per triangle, and encode / decode speed on one core (thread CPU time, best of several runs), on
+// the rest meshes of the shared assets (when there) and on generated 200k-triangle spheres with
+// holes: a regular UV sphere (a best case, nearly all CLERS predictable) and an irregular one
+// (random diagonals and valence-preserving flips, valences 4..8). Prints a table; asserts nothing.
 #include "common/test_assets.h"
 #include "connectivity/connectivity_test_support.h"
 
@@ -9,6 +12,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
@@ -72,26 +77,60 @@ void run(const char* label, const Mesh& mesh) {
     if (i == 0) exact = bool(coddyac::test::same_triangles_under_map(mesh.triangles, *decoded));
   }
   const double tris = mesh.triangle_count();
-  std::printf("%-22s %9u %7.3f %9.3f %9.3f %10.1f %10.1f %s\n", label, mesh.triangle_count(),
-              stats.bits_per_triangle, stats.traversal_bytes * 8.0 / tris, stats.vertex_map_bytes * 8.0 / tris,
+  std::printf("%-26s %9u %9u %9.3f %9.3f %9.3f %9.1f %9.1f %s\n", label, mesh.triangle_count(), mesh.vertex_count,
+              stats.bits_per_triangle, stats.vertex_map_bits_per_vertex, stats.total_bits_per_triangle,
               tris / best_encode * 1e-6, tris / best_decode * 1e-6, exact ? "exact" : "MISMATCH");
+}
+
+// Valence spread of a mesh (how regular it is): share of vertices of valence 6 and the range.
+void print_valences(const char* label, const Mesh& mesh) {
+  std::vector<uint32_t> valence(mesh.vertex_count, 0);
+  for (uint32_t v : mesh.triangles) ++valence[v];
+  uint32_t used = 0, six = 0, low = 1u << 30, high = 0;
+  double sum = 0, sum2 = 0;
+  for (uint32_t d : valence) {
+    if (d == 0) continue;
+    ++used;
+    six += d == 6 ? 1 : 0;
+    low = std::min(low, d);
+    high = std::max(high, d);
+    sum += d;
+    sum2 += double(d) * d;
+  }
+  if (used == 0) return;
+  const double mean = sum / used;
+  std::printf("  %s: valence 6 at %.0f%% of vertices, range %u..%u, std dev %.2f\n", label, 100.0 * six / used, low,
+              high, std::sqrt(std::max(0.0, sum2 / used - mean * mean)));
 }
 
 }  // namespace
 
 int main() {
-  std::printf("%-22s %9s %7s %9s %9s %10s %10s\n", "mesh", "triangles", "bits/t", "travers.", "vtx map",
-              "enc Mt/s", "dec Mt/s");
-  run("chickenCrossing", load_rest_mesh("seq-chickenCrossing", "chickenCrossing"));
-  run("horse-gallop", load_rest_mesh("seq-horse-gallop", "horse-gallop"));
-  run("pcow", load_rest_mesh("seq-pcow", "pcow"));
-  // 200k-triangle sphere with 40 holes (removed triangle patches).
+  std::printf("%-26s %9s %9s %9s %9s %9s %9s %9s\n", "mesh", "triangles", "vertices", "EB bit/t", "map b/v",
+              "all bit/t", "enc Mt/s", "dec Mt/s");
+  const Mesh chicken = load_rest_mesh("seq-chickenCrossing", "chickenCrossing");
+  const Mesh horse = load_rest_mesh("seq-horse-gallop", "horse-gallop");
+  const Mesh cow = load_rest_mesh("seq-pcow", "pcow");
+  run("chickenCrossing", chicken);
+  run("horse-gallop", horse);
+  run("pcow", cow);
+  // 200k-triangle UV sphere with 40 holes (removed triangles): very regular, a best case.
   Mesh sphere = coddyac::test::make_sphere(400, 251);
   std::mt19937 rng(11);
   coddyac::test::punch_holes(sphere, 40, rng);
-  run("sphere 200k + holes", sphere);
-  Mesh shuffled = sphere;
+  run("UV sphere 200k + 40 holes", sphere);
+  // Irregular 200k-triangle sphere with 40 patch holes (1-3 vertex rings each).
+  Mesh irregular = coddyac::test::make_irregular_sphere(129, 1.0, rng);
+  coddyac::test::cut_patch_holes(irregular, 40, 3, rng);
+  run("irregular 200k + 40 holes", irregular);
+  Mesh shuffled = irregular;
   coddyac::test::shuffle_mesh(shuffled, rng);
   run("same, shuffled order", shuffled);
+  std::printf("valences:\n");
+  print_valences("chickenCrossing", chicken);
+  print_valences("horse-gallop", horse);
+  print_valences("pcow", cow);
+  print_valences("UV sphere", sphere);
+  print_valences("irregular sphere", irregular);
   return 0;
 }

@@ -18,12 +18,16 @@ struct ConnectivityStats {
   uint32_t cut_vertices = 0;      // extra vertices made when cutting non-manifold input
   uint32_t isolated_vertices = 0;
   uint32_t clers_counts[5] = {};  // C, L, E, R, S
-  uint64_t bytes = 0;
-  double bits_per_triangle = 0.0;  // all bytes (header included) per input triangle
-  // Breakdown of `bytes`: the traversal (CLERS symbols, zip and skip decisions, explicit edge
-  // gluings) and the vertex map with the degenerate triangles (the rest is the 16-byte header).
+  uint64_t bytes = 0;  // the whole stream, header included
+  // Breakdown of `bytes`: the traversal (the Edgebreaker connectivity: CLERS symbols, hole dummy
+  // vertices, zip and skip decisions, explicit edge gluings for handles) and the vertex map (the
+  // input vertex order, cut copies) with the degenerate and isolated vertices; the rest is the
+  // 16-byte header. The split point is measured in the range coder's output, exact to a few bytes.
   uint64_t traversal_bytes = 0;
   uint64_t vertex_map_bytes = 0;
+  double bits_per_triangle = 0.0;           // traversal_bytes per input triangle
+  double vertex_map_bits_per_vertex = 0.0;  // vertex_map_bytes per input vertex
+  double total_bits_per_triangle = 0.0;     // all bytes per input triangle
   uint32_t zip_vetoes = 0;        // zips the encoder had to refuse (meshes with handles)
   uint32_t explicit_gluings = 0;  // edges glued explicitly after the traversal (= handles)
 };
