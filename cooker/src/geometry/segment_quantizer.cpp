@@ -102,7 +102,7 @@ std::vector<uint8_t> choose_weights(const std::vector<int32_t>& rounded, uint32_
     const int32_t* row = &rounded[size_t(entry.row) * K];
     for (uint32_t k = 0; k < K; ++k)
       for (uint32_t w = 0; w < kWeights; ++w) {
-        double r = std::fabs(double(row[k]) - double(geometry::predict_weighted(entry, &rounded[k], K, w)));
+        double r = std::fabs(double(row[k]) - double(geometry::predict_weighted(entry, plan.more_refs.data(), &rounded[k], K, w)));
         cost[size_t(k) * kWeights + w] += std::log2(1.0 + r);
       }
   }
@@ -156,7 +156,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     uint32_t previous = 0;
     for (uint32_t k = 0; k < K; ++k) {
       const int context = neighbourhood.context(k, previous);
-      const int64_t prediction = geometry::predict_weighted(entry, q + k, K, out.weights[k]);
+      const int64_t prediction = geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, out.weights[k]);
       const double low = std::floor(x[k]);
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
       const int32_t r_low = int32_t(int64_t(low) - prediction);
@@ -203,7 +203,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
       uint32_t previous = 0;
       for (uint32_t k = 0; k < K; ++k) {
         const int32_t residual =
-            int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, q + k, K, coefficients.weights[k]));
+            int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]));
         geometry::code_residual(sink, context_models[k], neighbourhood.context(k, previous), residual);
         row_magnitude[k] = geometry::saturated_magnitude(residual);
         previous = row_magnitude[k];

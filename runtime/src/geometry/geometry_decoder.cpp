@@ -151,6 +151,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the coefficient models");
     }
     int32_t* q = quantized.data();
+    const uint32_t* more_refs = plan.more_refs.data();
     for (const geometry::VertexPrediction& entry : plan.entries) {
       geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
       const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
@@ -160,7 +161,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       uint32_t previous = 0;
       for (uint32_t k = 0; k < K; ++k) {
         const int32_t residual = geometry::decode_residual(decoder, context_models[k], neighbourhood.context(k, previous));
-        int64_t value = geometry::predict_weighted(entry, q + k, K, weights[k]) + residual;
+        int64_t value = geometry::predict_weighted(entry, more_refs, q + k, K, weights[k]) + residual;
         if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
           decoder.mark_corrupt();
           value = 0;

@@ -1,5 +1,7 @@
 #include "geometry/vertex_prediction.h"
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <string>
 
@@ -9,34 +11,36 @@ namespace {
 
 constexpr uint32_t kNone = ~0u;
 
-// Undirected edge -> opposite vertex of the first triangle seen on it (open addressing; the
-// traversal needs one lookup and up to three inserts per triangle).
+// Undirected edge -> the opposite vertices of the (at most two) triangles on it (open addressing).
 class EdgeOppositeTable {
  public:
   explicit EdgeOppositeTable(size_t edge_capacity) {
     size_t slots = std::bit_ceil(edge_capacity * 2 + 16);
     mask_ = slots - 1;
     keys_.assign(slots, kEmpty);
-    opposite_.resize(slots);
+    opposite_.assign(slots, {kNone, kNone});
   }
 
-  void insert_if_absent(uint32_t a, uint32_t b, uint32_t opposite) {
+  void insert(uint32_t a, uint32_t b, uint32_t opposite) {
     uint64_t key = make_key(a, b);
     for (size_t slot = hash(key);; slot = (slot + 1) & mask_) {
-      if (keys_[slot] == key) return;
-      if (keys_[slot] == kEmpty) {
-        keys_[slot] = key;
-        opposite_[slot] = opposite;
-        return;
-      }
+      if (keys_[slot] == kEmpty) keys_[slot] = key;
+      if (keys_[slot] != key) continue;
+      auto& o = opposite_[slot];
+      if (o[0] == kNone) o[0] = opposite;
+      else if (o[1] == kNone) o[1] = opposite;
+      return;
     }
   }
 
-  uint32_t find(uint32_t a, uint32_t b) const {
+  // The opposite vertex across edge a-b other than `self`, or kNone.
+  uint32_t across(uint32_t a, uint32_t b, uint32_t self) const {
     uint64_t key = make_key(a, b);
     for (size_t slot = hash(key);; slot = (slot + 1) & mask_) {
-      if (keys_[slot] == key) return opposite_[slot];
       if (keys_[slot] == kEmpty) return kNone;
+      if (keys_[slot] != key) continue;
+      const auto& o = opposite_[slot];
+      return o[0] != self ? o[0] : o[1];
     }
   }
 
@@ -49,7 +53,23 @@ class EdgeOppositeTable {
 
   size_t mask_ = 0;
   std::vector<uint64_t> keys_;
-  std::vector<uint32_t> opposite_;
+  std::vector<std::array<uint32_t, 2>> opposite_;
+};
+
+// Compressed lists: for each of `count` keys, the values given by `each(add)`.
+struct Lists {
+  std::vector<uint32_t> offsets, values;
+  template <class Fill>
+  void build(size_t count, Fill fill) {
+    offsets.assign(count + 1, 0);
+    fill([&](uint32_t key, uint32_t) { ++offsets[key + 1]; });
+    for (size_t i = 0; i < count; ++i) offsets[i + 1] += offsets[i];
+    values.resize(offsets[count]);
+    std::vector<uint32_t> at(offsets.begin(), offsets.end() - 1);
+    fill([&](uint32_t key, uint32_t value) { values[at[key]++] = value; });
+  }
+  const uint32_t* begin(uint32_t key) const { return values.data() + offsets[key]; }
+  const uint32_t* end(uint32_t key) const { return values.data() + offsets[key + 1]; }
 };
 
 }  // namespace
@@ -70,66 +90,120 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
                                                          " beyond the " + std::to_string(decoded_count) +
                                                          " decoded vertices");
 
+  // Coding order: greedy over the whole (already known) mesh, always the vertex with the most
+  // triangles whose two other corners are known, ties to the earliest in the traversal. Such a
+  // vertex is predicted by the average of up to kMaxParallelograms parallelograms (one per known
+  // triangle across one of those edges), which halves the noise of a single parallelogram. Rows
+  // (input vertices) are the unit: a row is known once any of its decoded copies is.
+  const auto& row_of = connectivity.input_vertex;
+  const size_t T = triangles.size() / 3;
+  auto corner = [&](size_t t, int i) { return triangles[3 * t + size_t(i)]; };
+  auto proper = [&](size_t t) {
+    uint32_t a = row_of[corner(t, 0)], b = row_of[corner(t, 1)], c = row_of[corner(t, 2)];
+    return a != b && b != c && a != c;
+  };
+  Lists row_triangles;  // triangles touching each row (through any of its decoded copies)
+  row_triangles.build(row_count, [&](auto add) {
+    for (size_t t = 0; t < T; ++t)
+      if (proper(t))
+        for (int i = 0; i < 3; ++i) add(row_of[corner(t, i)], uint32_t(t));
+  });
+  EdgeOppositeTable opposite(triangles.size());
+  for (size_t t = 0; t < T; ++t)
+    if (proper(t))
+      for (int i = 0; i < 3; ++i) opposite.insert(corner(t, i), corner(t, (i + 1) % 3), corner(t, (i + 2) % 3));
+  // Traversal position of each row (first appearance), the tie-break.
+  std::vector<uint32_t> first_seen(row_count, kNone);
+  uint32_t seen = 0;
+  for (uint32_t v : triangles)
+    if (first_seen[row_of[v]] == kNone) first_seen[row_of[v]] = seen++;
+  for (uint32_t v = 0; v < decoded_count; ++v)
+    if (first_seen[row_of[v]] == kNone) first_seen[row_of[v]] = seen++;
+  std::vector<uint32_t> by_first(seen);
+  for (uint32_t row = 0; row < row_count; ++row)
+    if (first_seen[row] != kNone) by_first[first_seen[row]] = row;
+
   VertexPredictionPlan plan;
   plan.row_count = row_count;
   plan.entries.reserve(row_count);
-
-  std::vector<uint8_t> known(decoded_count, 0);       // decoded vertex whose value is available
-  std::vector<uint8_t> row_coded(row_count, 0);
-  std::vector<uint32_t> neighbour(decoded_count, kNone);  // some earlier neighbour, for edge chains
-  EdgeOppositeTable opposite(triangles.size());
-  const auto& row_of = connectivity.input_vertex;
-
-  auto add = [&](uint32_t v, PredictorKind kind, uint32_t r0, uint32_t r1, uint32_t r2) {
-    known[v] = 1;
-    uint32_t row = row_of[v];
-    if (row_coded[row]) return;  // a cut copy: its row is already known
-    row_coded[row] = 1;
-    VertexPrediction entry;
-    entry.row = row;
-    entry.kind = kind;
-    entry.ref[0] = r0 == kNone ? 0 : row_of[r0];
-    entry.ref[1] = r1 == kNone ? 0 : row_of[r1];
-    entry.ref[2] = r2 == kNone ? 0 : row_of[r2];
-    plan.entries.push_back(entry);
+  std::vector<uint8_t> known(row_count, 0);
+  std::vector<uint32_t> score(row_count, 0);
+  // Max-heap on (score, earliest first appearance); stale entries are skipped when popped.
+  std::vector<uint64_t> heap;
+  auto push = [&](uint32_t row) {
+    heap.push_back((uint64_t(score[row]) << 32) | uint64_t(~first_seen[row]));
+    std::push_heap(heap.begin(), heap.end());
   };
 
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
-    const uint32_t corner[3] = {triangles[t], triangles[t + 1], triangles[t + 2]};
-    for (int i = 0; i < 3; ++i) {
-      uint32_t v = corner[i];
-      if (known[v]) continue;
-      uint32_t x = corner[(i + 1) % 3], y = corner[(i + 2) % 3];
-      bool x_known = x != v && known[x], y_known = y != v && known[y];
-      if (x_known && y_known && x != y) {
-        uint32_t z = opposite.find(x, y);
-        if (z != kNone && known[z] && z != v)
-          add(v, PredictorKind::parallelogram, x, y, z);
-        else
-          add(v, PredictorKind::midpoint, x, y, kNone);
-      } else if (x_known || y_known) {
-        uint32_t c1 = x_known ? x : y;
-        uint32_t c2 = neighbour[c1];
-        if (c2 != kNone)
-          add(v, PredictorKind::linear, c1, c2, kNone);
-        else
-          add(v, PredictorKind::copy, c1, kNone, kNone);
-      } else {
-        add(v, PredictorKind::zero, kNone, kNone, kNone);
+  auto code = [&](uint32_t row) {
+    VertexPrediction entry;
+    entry.row = row;
+    uint32_t found = 0, pair_a = kNone, pair_b = kNone, neighbour = kNone;
+    for (const uint32_t* t = row_triangles.begin(row); t != row_triangles.end(row); ++t) {
+      for (int i = 0; i < 3; ++i) {
+        if (row_of[corner(*t, i)] != row) continue;
+        const uint32_t self = corner(*t, i), x = corner(*t, (i + 1) % 3), y = corner(*t, (i + 2) % 3);
+        const bool x_known = known[row_of[x]], y_known = known[row_of[y]];
+        if (x_known && neighbour == kNone) neighbour = row_of[x];
+        if (y_known && neighbour == kNone) neighbour = row_of[y];
+        if (!x_known || !y_known) continue;
+        if (pair_a == kNone) pair_a = row_of[x], pair_b = row_of[y];
+        const uint32_t z = opposite.across(x, y, self);
+        if (z == kNone || !known[row_of[z]] || row_of[z] == row || found == kMaxParallelograms) continue;
+        const uint32_t triple[3] = {row_of[x], row_of[y], row_of[z]};
+        if (found == 0) {
+          for (int j = 0; j < 3; ++j) entry.ref[j] = triple[j];
+          entry.more = uint32_t(plan.more_refs.size());
+        } else {
+          plan.more_refs.insert(plan.more_refs.end(), triple, triple + 3);
+        }
+        ++found;
       }
     }
-    for (int i = 0; i < 3; ++i) {
-      uint32_t a = corner[i], b = corner[(i + 1) % 3], c = corner[(i + 2) % 3];
-      if (a != b) opposite.insert_if_absent(a, b, c);
-      if (neighbour[b] == kNone && a != b) neighbour[b] = a;
+    if (found > 0) {
+      entry.kind = PredictorKind::parallelogram;
+      entry.parallelograms = found;
+    } else if (pair_a != kNone) {
+      entry.kind = PredictorKind::midpoint;
+      entry.ref[0] = pair_a;
+      entry.ref[1] = pair_b;
+    } else if (neighbour != kNone) {
+      entry.kind = PredictorKind::copy;
+      entry.ref[0] = neighbour;
+    }
+    plan.entries.push_back(entry);
+    known[row] = 1;
+    // Neighbours gain a known triangle where their other corner was already known.
+    for (const uint32_t* t = row_triangles.begin(row); t != row_triangles.end(row); ++t)
+      for (int i = 0; i < 3; ++i) {
+        if (row_of[corner(*t, i)] != row) continue;
+        const uint32_t x = row_of[corner(*t, (i + 1) % 3)], y = row_of[corner(*t, (i + 2) % 3)];
+        if (!known[x]) {
+          score[x] += known[y];
+          push(x);
+        }
+        if (!known[y]) {
+          score[y] += known[x];
+          push(y);
+        }
+      }
+  };
+
+  for (uint32_t next = 0; next < seen; ++next) {
+    if (known[by_first[next]]) continue;
+    code(by_first[next]);  // a new component (or an isolated vertex): nothing known around it
+    while (!heap.empty()) {
+      std::pop_heap(heap.begin(), heap.end());
+      const uint64_t top = heap.back();
+      heap.pop_back();
+      const uint32_t row = by_first[~uint32_t(top)];
+      if (known[row] || uint32_t(top >> 32) != score[row]) continue;
+      code(row);
     }
   }
-  // Isolated decoded vertices, then input vertices the connectivity never mentions.
-  for (uint32_t v = 0; v < decoded_count; ++v)
-    if (!known[v]) add(v, PredictorKind::zero, kNone, kNone, kNone);
   for (uint32_t row = 0; row < row_count; ++row) {
-    if (row_coded[row]) continue;
-    row_coded[row] = 1;
+    if (known[row]) continue;
+    known[row] = 1;
     VertexPrediction entry;
     entry.row = row;
     plan.entries.push_back(entry);

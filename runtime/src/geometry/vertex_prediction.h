@@ -24,15 +24,22 @@ enum class PredictorKind : uint8_t {
   parallelogram,  // ref[0] + ref[1] - ref[2]: across the edge ref[0]-ref[1] of a decoded triangle
 };
 
+inline constexpr uint32_t kMaxParallelograms = 4;
+
 struct VertexPrediction {
   uint32_t row = 0;  // the input vertex this entry codes
   PredictorKind kind = PredictorKind::zero;
+  // parallelogram only: how many parallelograms are averaged (1..kMaxParallelograms); the first
+  // is ref[], the others are triples at VertexPredictionPlan::more_refs[more ...].
+  uint32_t parallelograms = 1;
   uint32_t ref[3] = {0, 0, 0};  // rows coded earlier in the plan
+  uint32_t more = 0;
 };
 
 struct VertexPredictionPlan {
   uint32_t row_count = 0;                // = connectivity.input_vertex_count
   std::vector<VertexPrediction> entries;  // row_count entries, every row exactly once
+  std::vector<uint32_t> more_refs;        // further parallelogram triples, rows coded earlier
 };
 
 // Builds the plan. Fails (invalid_argument) on a connectivity that breaks its own contract:
@@ -59,13 +66,28 @@ inline int64_t predict_value(const VertexPrediction& entry, const int32_t* value
 // midpoint. Smooth (low k) coefficients want the full parallelogram, noisy ones less of it.
 // Other predictor kinds ignore the weight.
 inline constexpr uint8_t kMaxParallelogramWeight = 4;
-inline int64_t predict_weighted(const VertexPrediction& entry, const int32_t* values, uint32_t stride,
-                                uint32_t weight) {
-  if (entry.kind != PredictorKind::parallelogram || weight == kMaxParallelogramWeight)
+inline int64_t floor_divide(int64_t num, int64_t den) {
+  int64_t q = num / den;
+  return (num % den != 0 && num < 0) ? q - 1 : q;
+}
+// `more_refs` is the plan's (entries with several parallelograms average them all, rounded).
+inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
+                                uint32_t stride, uint32_t weight) {
+  if (entry.kind != PredictorKind::parallelogram || (weight == kMaxParallelogramWeight && entry.parallelograms == 1))
     return predict_value(entry, values, stride);
-  const int64_t a = values[size_t(entry.ref[0]) * stride], b = values[size_t(entry.ref[1]) * stride];
-  const int64_t c = values[size_t(entry.ref[2]) * stride];
-  return (4 * (a + b) + int64_t(weight) * (a + b - 2 * c) + 4) >> 3;  // rounded; >> floors
+  auto at = [&](uint32_t row) { return int64_t(values[size_t(row) * stride]); };
+  auto one = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const int64_t ab = at(a) + at(b);
+    return 4 * ab + int64_t(weight) * (ab - 2 * at(c));
+  };
+  int64_t sum = one(entry.ref[0], entry.ref[1], entry.ref[2]);
+  if (entry.parallelograms == 1) return (sum + 4) >> 3;  // rounded; >> floors
+  const uint32_t* m = more_refs + entry.more;
+  for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += one(m[0], m[1], m[2]);
+  if (entry.parallelograms == 2) return (sum + 8) >> 4;
+  if (entry.parallelograms == 4) return (sum + 16) >> 5;
+  const int64_t den = 8 * int64_t(entry.parallelograms);
+  return floor_divide(sum + den / 2, den);
 }
 
 // How many earlier rows a predictor reads (the residual context looks at theirs).
