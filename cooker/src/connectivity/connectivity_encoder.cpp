@@ -269,7 +269,7 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   const std::vector<uint32_t>& mesh_corner = source.mesh_corner();
   std::vector<uint32_t> decoder_corner(corners);
   for (uint32_t c = 0; c < corners; ++c) decoder_corner[mesh_corner[c]] = c;
-  std::vector<int32_t>& opposite = builder.opposite();
+  const std::vector<int32_t>& opposite = builder.opposite();
   std::vector<uint32_t> pairs;
   for (uint32_t c = 0; c < corners; ++c) {
     if (opposite[c] >= 0) continue;
@@ -284,31 +284,40 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     models.pair_gap.encode(encoder, pairs[i] - previous_first - (i > 0 ? 1u : 0u));
     encoder.encode_direct_bits(pairs[i + 1], corner_bits);
     previous_first = pairs[i];
-    opposite[pairs[i]] = int32_t(pairs[i + 1]);
-    opposite[pairs[i + 1]] = int32_t(pairs[i]);
+    if (!builder.glue_free(pairs[i], pairs[i + 1])) return internal("explicit gluing of a glued edge");
   }
+  if (!builder.complete()) return internal("edges left unglued");
 
   const size_t traversal_bytes = encoder.bytes_so_far();
 
-  // Vertex map, in the decoder's vertex numbering.
-  std::vector<uint32_t> vertex_of_corner;
+  // Vertex map, in the decoder's output numbering (same functions as the decoder).
   uint32_t vertex_total = 0;
-  if (!number_vertices(opposite, corners, vertex_of_corner, vertex_total) ||
-      vertex_total != mesh.vertex_input.size()) {
-    return internal("decoded corner table differs from the mesh");
-  }
+  const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(vertex_total);
+  if (vertex_total != mesh.vertex_input.size()) return internal("decoded corner table differs from the mesh");
   std::vector<uint32_t> mesh_vertex(vertex_total, 0xFFFFFFFFu);
   for (uint32_t c = 0; c < corners; ++c) {
-    uint32_t& v = mesh_vertex[vertex_of_corner[c]];
+    uint32_t& v = mesh_vertex[corner_vertex[c]];
     const uint32_t actual = mesh.corner_vertex[mesh_corner[c]];
     if (v == 0xFFFFFFFFu) v = actual;
     if (v != actual) return internal("decoded vertex spans two mesh vertices");
   }
+  std::vector<uint32_t> order;
+  if (mesh.holes > 0) {
+    std::vector<uint8_t> is_fan(mesh.triangle_count);
+    for (uint32_t t = 0; t < mesh.triangle_count; ++t) is_fan[t] = mesh_corner[3 * t] / 3 >= mesh.real_triangle_count;
+    output_order(opposite, builder.run_starts(), is_fan, order);
+  }
+  std::vector<uint32_t> output_vertex;
+  const uint32_t output_vertices =
+      number_output_vertices(corner_vertex, vertex_total, mesh.holes > 0 ? &order : nullptr, output_vertex);
+  std::vector<uint32_t> output_input(output_vertices);
+  for (uint32_t v = 0; v < vertex_total; ++v) {
+    if (output_vertex[v] != kNoOutputId) output_input[output_vertex[v]] = mesh.vertex_input[mesh_vertex[v]];
+  }
   std::vector<uint8_t> input_seen(vertex_count, 0);
   uint32_t cuts = 0;
-  for (uint32_t v = 0; v < vertex_total; ++v) {
-    const uint32_t input = mesh.vertex_input[mesh_vertex[v]];
-    if (input == connectivity::kHoleVertex) continue;
+  for (uint32_t input : output_input) {
+    if (input == connectivity::kHoleVertex) return internal("dummy vertex in a real triangle");
     cuts += input_seen[input];
     input_seen[input] = 1;
   }
@@ -316,9 +325,7 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   std::fill(input_seen.begin(), input_seen.end(), uint8_t(0));
   const int input_bits = index_bits(vertex_count);
   int64_t previous = -1;
-  for (uint32_t v = 0; v < vertex_total; ++v) {
-    const uint32_t input = mesh.vertex_input[mesh_vertex[v]];
-    if (input == connectivity::kHoleVertex) continue;
+  for (uint32_t input : output_input) {
     if (!input_seen[input]) {
       input_seen[input] = 1;
       if (cuts > 0) encoder.encode_bit(models.vertex_cut, 0);
@@ -369,8 +376,8 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     }
     for (uint32_t input : mesh.degenerate) used[input] = 1;
     for (uint32_t i = 0; i < vertex_count; ++i) stats->isolated_vertices += used[i] ? 0u : 1u;
-    const int order[5] = {kSymbolC, kSymbolL, kSymbolE, kSymbolR, kSymbolS};
-    for (int i = 0; i < 5; ++i) stats->clers_counts[i] = source.symbol_count(order[i]);
+    const int symbol_order[5] = {kSymbolC, kSymbolL, kSymbolE, kSymbolR, kSymbolS};
+    for (int i = 0; i < 5; ++i) stats->clers_counts[i] = source.symbol_count(symbol_order[i]);
     stats->bytes = out.size();
     stats->traversal_bytes = traversal_bytes;
     stats->vertex_map_bytes = payload.size() - traversal_bytes;

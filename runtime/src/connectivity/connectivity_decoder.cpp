@@ -97,7 +97,6 @@ struct StreamSource {
 Error corrupt(const std::string& what) { return make_error(ErrorCode::corrupt, "connectivity: " + what); }
 
 constexpr uint32_t kUnset = 0xFFFFFFFFu;
-constexpr uint32_t kDummyVertex = 0xFFFFFFFEu;
 
 }  // namespace
 
@@ -169,69 +168,101 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   }
   if (decoder.failed()) return corrupt("traversal symbols run past the end of the data");
   if (source.holes_left > 0) return corrupt("fewer dummy vertices than declared holes");
-  std::vector<int32_t>& opposite = builder.opposite();
   const uint32_t corners = 3 * triangles;
 
   // 2. Explicit gluings.
-  uint32_t free_corners = 0;
-  if (!source.plain) {
-    for (uint32_t c = 0; c < corners; ++c) free_corners += opposite[c] < 0 ? 1u : 0u;
-  }
   const uint32_t pairs = source.plain ? 0 : models.pair_count.decode(decoder);
-  if (decoder.failed() || pairs > free_corners / 2) return corrupt("bad count of explicit edge gluings");
+  if (decoder.failed() || pairs > corners / 2) return corrupt("bad count of explicit edge gluings");
   const int corner_bits = index_bits(corners);
   uint64_t first = 0;
   for (uint32_t i = 0; i < pairs; ++i) {
     first += models.pair_gap.decode(decoder) + (i > 0 ? 1u : 0u);
     const uint32_t second = decoder.decode_direct_bits(corner_bits);
-    if (decoder.failed() || first >= corners || second >= corners || first == second || opposite[first] >= 0 ||
-        opposite[second] >= 0) {
+    if (decoder.failed() || first >= corners || !builder.glue_free(uint32_t(first), second)) {
       return corrupt("explicit gluing " + std::to_string(i) + " is invalid");
     }
-    opposite[first] = int32_t(second);
-    opposite[second] = int32_t(first);
   }
-
-  std::vector<uint32_t> vertex_of_corner;
+  if (!builder.complete()) return corrupt("edges left unglued after the traversal");
+  const std::vector<int32_t>& opposite = builder.opposite();
   uint32_t vertex_count = 0;
-  if (!number_vertices(opposite, corners, vertex_of_corner, vertex_count)) {
-    return corrupt("edges left unglued after the traversal");
+  const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(vertex_count);
+
+  // Output order and numbering: without hole fans, traversal order as it is.
+  std::vector<uint32_t> order;
+  const bool has_hole_fans = !source.dummy_corners.empty();
+  if (has_hole_fans) {
+    std::vector<uint8_t> is_dummy(vertex_count, 0);
+    for (uint32_t corner : source.dummy_corners) is_dummy[corner_vertex[corner]] = 1;
+    std::vector<uint8_t> is_fan(triangles);
+    for (uint32_t t = 0; t < triangles; ++t) {
+      const uint32_t* v = &corner_vertex[size_t(t) * 3];
+      is_fan[t] = is_dummy[v[0]] | is_dummy[v[1]] | is_dummy[v[2]];
+    }
+    order.reserve(triangles);
+    output_order(opposite, builder.run_starts(), is_fan, order);
+  }
+  std::vector<uint32_t> output_vertex;
+  const uint32_t output_vertices =
+      number_output_vertices(corner_vertex, vertex_count, has_hole_fans ? &order : nullptr, output_vertex);
+  const uint32_t real_triangles = has_hole_fans ? uint32_t(order.size()) : triangles;
+
+  DecodedConnectivity out;
+  out.input_vertex_count = input_vertices;
+  out.triangles.resize((size_t(real_triangles) + degenerates) * 3);
+  uint32_t* written = out.triangles.data();
+  auto write_triangle = [&](uint32_t t) {
+    const uint32_t* v = &corner_vertex[size_t(t) * 3];
+    written[0] = output_vertex[v[1]];
+    written[1] = output_vertex[v[2]];
+    written[2] = output_vertex[v[0]];
+    written += 3;
+  };
+  if (has_hole_fans) {
+    for (uint32_t t : order) write_triangle(t);
+  } else {
+    for (uint32_t t = 0; t < triangles; ++t) write_triangle(t);
   }
 
-  // 3. Vertex map.
-  std::vector<uint32_t> vertex_input(vertex_count, 0);
-  for (uint32_t corner : source.dummy_corners) vertex_input[vertex_of_corner[corner]] = kDummyVertex;
+  // 3. Vertex map, in output order.
   const uint32_t cuts = models.cut_count.decode(decoder);
-  if (decoder.failed() || cuts > vertex_count) return corrupt("bad count of cut vertex copies");
+  if (decoder.failed() || cuts > output_vertices) return corrupt("bad count of cut vertex copies");
   std::vector<uint8_t> input_seen(input_vertices, 0);
   const int input_bits = index_bits(input_vertices);
+  out.input_vertex.resize(output_vertices);
   int64_t previous = -1;
   uint32_t cuts_seen = 0;
-  for (uint32_t v = 0; v < vertex_count; ++v) {
-    if (vertex_input[v] == kDummyVertex) continue;
+  for (uint32_t v = 0; v < output_vertices; ++v) {
     if (cuts == 0 || !decoder.decode_bit(models.vertex_cut)) {
       const int64_t index = previous + 1 + models.vertex_step.decode(decoder);
       if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
         return corrupt("vertex map entry " + std::to_string(v) + " is not a new input vertex");
       }
       input_seen[size_t(index)] = 1;
-      vertex_input[v] = uint32_t(index);
+      out.input_vertex[v] = uint32_t(index);
       previous = index;
     } else {
       const uint32_t index = decoder.decode_direct_bits(input_bits);
       if (index >= input_vertices || !input_seen[index] || ++cuts_seen > cuts) {
         return corrupt("vertex map entry " + std::to_string(v) + " is not a copy of a seen input vertex");
       }
-      vertex_input[v] = index;
+      out.input_vertex[v] = index;
     }
     if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
   }
   if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
 
-  // 4. Degenerate triangles.
-  std::vector<uint32_t> degenerate(size_t(degenerates) * 3);
+  // 4. Degenerate triangles, over the first decoded copy of each input vertex.
+  std::vector<uint32_t> decoded_of_input(input_vertices, kUnset);
+  for (uint32_t d = output_vertices; d-- > 0;) decoded_of_input[out.input_vertex[d]] = d;
+  auto decoded_of = [&](uint32_t input) {
+    if (decoded_of_input[input] == kUnset) {
+      decoded_of_input[input] = uint32_t(out.input_vertex.size());
+      out.input_vertex.push_back(input);
+    }
+    return decoded_of_input[input];
+  };
   for (uint32_t i = 0; i < degenerates; ++i) {
-    uint32_t* d = &degenerate[size_t(i) * 3];
+    uint32_t d[3];
     d[0] = decoder.decode_direct_bits(input_bits);
     d[1] = decoder.decode_direct_bits(1) ? d[0] : decoder.decode_direct_bits(input_bits);
     const uint32_t third = decoder.decode_direct_bits(2);
@@ -240,12 +271,12 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
       return corrupt("degenerate triangle " + std::to_string(i) + " is invalid");
     }
     if (decoder.failed()) return corrupt("degenerate triangles run past the end of the data");
-    input_seen[d[0]] = input_seen[d[1]] = input_seen[d[2]] = 1;
+    for (uint32_t k = 0; k < 3; ++k) *written++ = decoded_of(d[k]);
   }
 
-  // 5. Isolated vertices: one bit each.
+  // 5. Isolated vertices: one bit each, then in increasing order at the end of the map.
   uint32_t isolated = 0;
-  for (uint32_t i = 0; i < input_vertices; ++i) isolated += input_seen[i] ? 0u : 1u;
+  for (uint32_t i = 0; i < input_vertices; ++i) isolated += decoded_of_input[i] == kUnset ? 1u : 0u;
   for (uint32_t left = isolated; left > 0;) {
     const int chunk = int(std::min<uint32_t>(left, 32));
     if (decoder.decode_direct_bits(chunk) != uint32_t((uint64_t(1) << chunk) - 1) || decoder.failed()) {
@@ -253,108 +284,11 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     }
     left -= uint32_t(chunk);
   }
-
-  // Output order: real triangles in traversal order, each held back until it can share an edge
-  // with one already out (only triangles entered from a hole's fan ever wait).
-  enum : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
-  std::vector<uint8_t> state(triangles, kPending);
-  uint32_t real_triangles = 0;
-  for (uint32_t t = 0; t < triangles; ++t) {
-    const uint32_t* v = &vertex_of_corner[size_t(t) * 3];
-    if (vertex_input[v[0]] == kDummyVertex || vertex_input[v[1]] == kDummyVertex || vertex_input[v[2]] == kDummyVertex) {
-      state[t] = kHoleFan;
-    } else {
-      ++real_triangles;
+  if (isolated > 0) {
+    out.input_vertex.reserve(out.input_vertex.size() + isolated);
+    for (uint32_t i = 0; i < input_vertices; ++i) {
+      if (decoded_of_input[i] == kUnset) out.input_vertex.push_back(i);
     }
-  }
-  std::vector<uint32_t> order;
-  order.reserve(real_triangles);
-  // Without hole fans every triangle follows its gate triangle: traversal order as it is.
-  const bool has_hole_fans = real_triangles != triangles;
-  std::vector<uint32_t> release;
-  auto put_out = [&](uint32_t t) {
-    state[t] = kOut;
-    order.push_back(t);
-    release.push_back(t);
-    while (!release.empty()) {
-      const uint32_t x = release.back();
-      release.pop_back();
-      for (uint32_t k = 0; k < 3; ++k) {
-        const uint32_t u = uint32_t(opposite[3 * x + k]) / 3;
-        if (state[u] == kWaiting) {
-          state[u] = kOut;
-          order.push_back(u);
-          release.push_back(u);
-        }
-      }
-    }
-  };
-  const std::vector<uint32_t>& runs = builder.run_starts();
-  for (size_t r = 0; r < runs.size() && has_hole_fans; ++r) {
-    const uint32_t begin = runs[r];
-    const uint32_t end = r + 1 < runs.size() ? runs[r + 1] : triangles;
-    bool started = false;
-    for (uint32_t t = begin; t < end; ++t) {
-      if (state[t] != kPending) continue;
-      bool ready = !started;
-      for (uint32_t k = 0; k < 3 && !ready; ++k) ready = state[uint32_t(opposite[3 * t + k]) / 3] == kOut;
-      if (ready) {
-        put_out(t);
-        started = true;
-      } else {
-        state[t] = kWaiting;
-      }
-    }
-    for (uint32_t t = begin; t < end; ++t) {
-      if (state[t] == kWaiting) put_out(t);
-    }
-  }
-
-  DecodedConnectivity out;
-  out.input_vertex_count = input_vertices;
-  out.triangles.resize(size_t(real_triangles) * 3);
-  out.triangles.reserve((size_t(real_triangles) + degenerates) * 3);
-  out.input_vertex.reserve(vertex_count);
-  std::vector<uint32_t> decoded_of_vertex(vertex_count, kUnset);
-  auto decoded_id = [&](uint32_t v) {
-    if (decoded_of_vertex[v] == kUnset) {
-      decoded_of_vertex[v] = uint32_t(out.input_vertex.size());
-      out.input_vertex.push_back(vertex_input[v]);
-    }
-    return decoded_of_vertex[v];
-  };
-  uint32_t* written = out.triangles.data();
-  auto write_triangle = [&](uint32_t t) {
-    const uint32_t* v = &vertex_of_corner[size_t(t) * 3];
-    *written++ = decoded_id(v[1]);
-    *written++ = decoded_id(v[2]);
-    *written++ = decoded_id(v[0]);
-  };
-  if (has_hole_fans) {
-    for (uint32_t t : order) write_triangle(t);
-  } else {
-    for (uint32_t t = 0; t < triangles; ++t) write_triangle(t);
-  }
-  // Vertices of the corner table seen only in hole fans (corrupt input only) still get an id.
-  for (uint32_t v = 0; v < vertex_count; ++v) {
-    if (vertex_input[v] != kDummyVertex) decoded_id(v);
-  }
-
-  // Degenerate triangles use the first decoded copy of each input vertex.
-  std::vector<uint32_t> decoded_of_input(input_vertices, kUnset);
-  for (uint32_t d = 0; d < out.input_vertex.size(); ++d) {
-    if (decoded_of_input[out.input_vertex[d]] == kUnset) decoded_of_input[out.input_vertex[d]] = d;
-  }
-  auto decoded_of = [&](uint32_t input) {
-    if (decoded_of_input[input] == kUnset) {
-      decoded_of_input[input] = uint32_t(out.input_vertex.size());
-      out.input_vertex.push_back(input);
-    }
-    return decoded_of_input[input];
-  };
-  for (uint32_t index : degenerate) out.triangles.push_back(decoded_of(index));
-  for (uint32_t i = 0; i < input_vertices; ++i) {
-    if (decoded_of_input[i] == kUnset) decoded_of(i);
   }
   if (out.input_vertex.size() > limits.max_vertices) {
     return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(out.input_vertex.size()) +

@@ -9,7 +9,10 @@
 // against the real mesh and vetoes wrong ones (meshes with handles); edges still free at the end
 // are glued by explicit pairs in the stream. Vertex identities then follow from the finished
 // opposite table alone (the corners around a vertex are one orbit of the swing permutation), so
-// the decoder never needs vertex offsets for S triangles.
+// the decoder never needs vertex offsets for S triangles. The builder tracks those orbits as it
+// glues: each corner gets a provisional vertex id (copied from the gate for the two gate corners,
+// new for the tip), and each later gluing of two edges unites the ids at both ends (union-find),
+// which is cheaper than walking every orbit afterwards.
 //
 // Corner c of triangle t = c / 3; next(c) and prev(c) go around the triangle; the edge opposite c
 // runs from vertex(next(c)) to vertex(prev(c)). A new triangle t glued to gate corner g has its
@@ -50,7 +53,10 @@ constexpr int32_t kFreeSplitLeft = -4;  // left edge of S, waiting on the stack:
 class TraversalBuilder {
  public:
   // Reserves room for `capacity` triangles (checked by the caller against its limits).
-  explicit TraversalBuilder(uint32_t capacity) : capacity_(capacity), opposite_(size_t(capacity) * 3, kFreePassive) {}
+  explicit TraversalBuilder(uint32_t capacity)
+      : capacity_(capacity), opposite_(size_t(capacity) * 3, kFreePassive), corner_vertex_(size_t(capacity) * 3) {
+    parent_.reserve(size_t(capacity) + 16);
+  }
 
   uint32_t triangle_count() const { return triangle_count_; }
   uint32_t capacity() const { return capacity_; }
@@ -58,6 +64,36 @@ class TraversalBuilder {
   const std::vector<int32_t>& opposite() const { return opposite_; }
   // First triangle of every run, in order.
   const std::vector<uint32_t>& run_starts() const { return run_starts_; }
+  // True once every edge of every triangle is glued.
+  bool complete() const { return 2 * uint64_t(glued_pairs_) == 3 * uint64_t(triangle_count_); }
+
+  // Glues the free edges opposite c and b (explicit gluings after the traversal). False when one
+  // of them is not a free edge of an existing triangle, or c == b.
+  bool glue_free(uint32_t c, uint32_t b) {
+    const uint32_t limit = 3 * triangle_count_;
+    if (c >= limit || b >= limit || c == b || opposite_[c] >= 0 || opposite_[b] >= 0) return false;
+    glue(c, b);
+    return true;
+  }
+
+  // Vertex id of every corner once the table is complete: ids are dense in [0, vertex count),
+  // and two corners share one iff they are in one swing orbit. Call once, after the last gluing.
+  const std::vector<uint32_t>& resolve_vertices(uint32_t& vertex_count) {
+    // Roots are the smallest id of their set: after full compression, one pass in id order turns
+    // parent_ into the dense number of each id's set.
+    const uint32_t ids = uint32_t(parent_.size());
+    for (uint32_t i = 0; i < ids; ++i) parent_[i] = find(i);
+    uint32_t count = 0;
+    for (uint32_t i = 0; i < ids; ++i) {
+      const uint32_t root = parent_[i];
+      parent_[i] = root == i ? count++ : parent_[root];
+    }
+    const size_t corners = size_t(triangle_count_) * 3;
+    for (size_t c = 0; c < corners; ++c) corner_vertex_[c] = parent_[corner_vertex_[c]];
+    corner_vertex_.resize(corners);
+    vertex_count = count;
+    return corner_vertex_;
+  }
 
   // One run: a start triangle and the traversal from it. False when the Source gives an invalid
   // symbol or the run needs more triangles than the capacity (corrupt input).
@@ -66,6 +102,7 @@ class TraversalBuilder {
     if (triangle_count_ >= capacity_) return false;
     const uint32_t start = triangle_count_++;
     run_starts_.push_back(start);
+    for (uint32_t k = 0; k < 3; ++k) corner_vertex_[3 * start + k] = new_vertex();
     source.start_run(start);
     if (!source.traverse_from_start(start)) return true;
     uint32_t gate = 3 * start;
@@ -77,6 +114,10 @@ class TraversalBuilder {
       const uint32_t tip = 3 * t;
       opposite_[gate] = int32_t(tip);
       opposite_[tip] = int32_t(gate);
+      ++glued_pairs_;
+      corner_vertex_[tip] = new_vertex();
+      corner_vertex_[tip + 1] = corner_vertex_[prev_corner(gate)];
+      corner_vertex_[tip + 2] = corner_vertex_[next_corner(gate)];
       switch (source.symbol(t, gate)) {
         case kSymbolC:
           opposite_[tip + 2] = kFreePassive;
@@ -136,44 +177,127 @@ class TraversalBuilder {
         if (!source.explicit_partner(c, limit, b)) return true;
         if (b >= limit || b == c || opposite_[b] >= 0 || opposite_[b] == kGatePending) return false;
       }
-      opposite_[c] = int32_t(b);
-      opposite_[b] = int32_t(c);
+      glue(c, b);
       c = prev_corner(c);
       while (opposite_[c] >= 0 && c != b) c = prev_corner(uint32_t(opposite_[c]));
       if (opposite_[c] != kFreeZip) return true;
     }
   }
 
+  uint32_t new_vertex() {
+    const uint32_t id = uint32_t(parent_.size());
+    parent_.push_back(id);
+    return id;
+  }
+  uint32_t find(uint32_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];
+      x = parent_[x];
+    }
+    return x;
+  }
+  void unite(uint32_t a, uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a < b) {
+      parent_[b] = a;
+    } else if (b < a) {
+      parent_[a] = b;
+    }
+  }
+  // The edge opposite c runs from vertex(next(c)) to vertex(prev(c)); the one opposite b the other
+  // way round.
+  void glue(uint32_t c, uint32_t b) {
+    opposite_[c] = int32_t(b);
+    opposite_[b] = int32_t(c);
+    ++glued_pairs_;
+    unite(corner_vertex_[next_corner(c)], corner_vertex_[prev_corner(b)]);
+    unite(corner_vertex_[prev_corner(c)], corner_vertex_[next_corner(b)]);
+  }
+
   uint32_t capacity_ = 0;
   uint32_t triangle_count_ = 0;
+  uint32_t glued_pairs_ = 0;
   std::vector<int32_t> opposite_;
+  std::vector<uint32_t> corner_vertex_;
+  std::vector<uint32_t> parent_;
   std::vector<uint32_t> stack_;
   std::vector<uint32_t> run_starts_;
 };
 
-// Numbers the vertices of a complete opposite table: corners around one vertex form one orbit of
-// swing(c) = next(opposite(next(c))); orbits are numbered in order of their smallest corner.
-// Returns false (corrupt) when some corner is unglued or an orbit does not close.
-inline bool number_vertices(const std::vector<int32_t>& opposite, uint32_t corner_count,
-                            std::vector<uint32_t>& vertex_of_corner, uint32_t& vertex_count) {
-  constexpr uint32_t kUnset = 0xFFFFFFFFu;
-  vertex_of_corner.assign(corner_count, kUnset);
-  vertex_count = 0;
-  for (uint32_t c = 0; c < corner_count; ++c) {
-    if (opposite[c] < 0 || uint32_t(opposite[c]) >= corner_count) return false;
+// Output order of the traversal's triangles without the hole fans (`is_fan`, one per triangle):
+// traversal order, except that a triangle none of whose neighbours is out yet waits until one is
+// (only triangles entered from a hole's fan ever wait), so that every triangle but a component's
+// first shares an edge with an earlier one. Needs a complete opposite table.
+inline void output_order(const std::vector<int32_t>& opposite, const std::vector<uint32_t>& run_starts,
+                         const std::vector<uint8_t>& is_fan, std::vector<uint32_t>& order) {
+  enum : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
+  const uint32_t triangles = uint32_t(is_fan.size());
+  std::vector<uint8_t> state(triangles);
+  for (uint32_t t = 0; t < triangles; ++t) state[t] = is_fan[t] ? kHoleFan : kPending;
+  order.clear();
+  std::vector<uint32_t> release;
+  auto put_out = [&](uint32_t t) {
+    state[t] = kOut;
+    order.push_back(t);
+    release.push_back(t);
+    while (!release.empty()) {
+      const uint32_t x = release.back();
+      release.pop_back();
+      for (uint32_t k = 0; k < 3; ++k) {
+        const uint32_t u = uint32_t(opposite[3 * x + k]) / 3;
+        if (state[u] == kWaiting) {
+          state[u] = kOut;
+          order.push_back(u);
+          release.push_back(u);
+        }
+      }
+    }
+  };
+  for (size_t r = 0; r < run_starts.size(); ++r) {
+    const uint32_t begin = run_starts[r];
+    const uint32_t end = r + 1 < run_starts.size() ? run_starts[r + 1] : triangles;
+    bool started = false;
+    for (uint32_t t = begin; t < end; ++t) {
+      if (state[t] != kPending) continue;
+      bool ready = !started;
+      for (uint32_t k = 0; k < 3 && !ready; ++k) ready = state[uint32_t(opposite[3 * t + k]) / 3] == kOut;
+      if (ready) {
+        put_out(t);
+        started = true;
+      } else {
+        state[t] = kWaiting;
+      }
+    }
+    for (uint32_t t = begin; t < end; ++t) {
+      if (state[t] == kWaiting) put_out(t);
+    }
   }
-  for (uint32_t start = 0; start < corner_count; ++start) {
-    if (vertex_of_corner[start] != kUnset) continue;
-    const uint32_t id = vertex_count++;
-    uint32_t c = start;
-    uint32_t steps = 0;
-    do {
-      if (vertex_of_corner[c] != kUnset || ++steps > corner_count) return false;
-      vertex_of_corner[c] = id;
-      c = next_corner(uint32_t(opposite[next_corner(c)]));
-    } while (c != start);
+}
+
+// Output numbering: vertices in order of first appearance in the output triangles, each written
+// as its corners 1, 2, 0 (the tip last). `output_vertex` (one per corner-table vertex) gets the
+// output id, kNoOutputId for vertices in no output triangle (dummies); returns the count. When
+// `order` is null, the output is every triangle in traversal order.
+constexpr uint32_t kNoOutputId = 0xFFFFFFFFu;
+inline uint32_t number_output_vertices(const std::vector<uint32_t>& corner_vertex, uint32_t vertex_count,
+                                       const std::vector<uint32_t>* order, std::vector<uint32_t>& output_vertex) {
+  output_vertex.assign(vertex_count, kNoOutputId);
+  uint32_t next = 0;
+  auto visit = [&](uint32_t t) {
+    const uint32_t* v = &corner_vertex[size_t(t) * 3];
+    for (uint32_t k : {1u, 2u, 0u}) {
+      uint32_t& id = output_vertex[v[k]];
+      if (id == kNoOutputId) id = next++;
+    }
+  };
+  if (order) {
+    for (uint32_t t : *order) visit(t);
+  } else {
+    const uint32_t triangles = uint32_t(corner_vertex.size() / 3);
+    for (uint32_t t = 0; t < triangles; ++t) visit(t);
   }
-  return true;
+  return next;
 }
 
 }  // namespace coddyac::connectivity
