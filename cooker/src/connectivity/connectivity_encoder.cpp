@@ -251,9 +251,9 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   if (!pass) return internal("traversal does not cover the mesh");
   std::vector<uint8_t> hard_edges;
   bool any_hard = false;
-  for (int32_t o : pass->builder->opposite()) any_hard |= o < 0;
+  for (int32_t o : pass->builder->glue_table()) any_hard |= o < 0;
   if (any_hard) {
-    for (int32_t o : pass->builder->opposite()) hard_edges.push_back(o < 0 ? 1 : 0);
+    for (int32_t o : pass->builder->glue_table()) hard_edges.push_back(o < 0 ? 1 : 0);
     pass = traverse(&hard_edges);
     if (!pass) return internal("traversal does not cover the mesh");
   }
@@ -269,7 +269,7 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   const std::vector<uint32_t>& mesh_corner = source.mesh_corner();
   std::vector<uint32_t> decoder_corner(corners);
   for (uint32_t c = 0; c < corners; ++c) decoder_corner[mesh_corner[c]] = c;
-  const std::vector<int32_t>& opposite = builder.opposite();
+  const std::vector<int32_t>& opposite = builder.glue_table();
   std::vector<uint32_t> pairs;
   for (uint32_t c = 0; c < corners; ++c) {
     if (opposite[c] >= 0) continue;
@@ -291,10 +291,10 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   const size_t traversal_bytes = encoder.bytes_so_far();
 
   // Vertex map, in the decoder's output numbering (same functions as the decoder).
-  uint32_t vertex_total = 0;
-  const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(vertex_total);
+  uint32_t id_space = 0, vertex_total = 0;
+  const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(id_space, vertex_total);
   if (vertex_total != mesh.vertex_input.size()) return internal("decoded corner table differs from the mesh");
-  std::vector<uint32_t> mesh_vertex(vertex_total, 0xFFFFFFFFu);
+  std::vector<uint32_t> mesh_vertex(id_space, 0xFFFFFFFFu);
   for (uint32_t c = 0; c < corners; ++c) {
     uint32_t& v = mesh_vertex[corner_vertex[c]];
     const uint32_t actual = mesh.corner_vertex[mesh_corner[c]];
@@ -309,9 +309,9 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   }
   std::vector<uint32_t> output_vertex;
   const uint32_t output_vertices =
-      number_output_vertices(corner_vertex, vertex_total, mesh.holes > 0 ? &order : nullptr, output_vertex);
+      number_output_vertices(corner_vertex, id_space, mesh.holes > 0 ? &order : nullptr, output_vertex);
   std::vector<uint32_t> output_input(output_vertices);
-  for (uint32_t v = 0; v < vertex_total; ++v) {
+  for (uint32_t v = 0; v < id_space; ++v) {
     if (output_vertex[v] != kNoOutputId) output_input[output_vertex[v]] = mesh.vertex_input[mesh_vertex[v]];
   }
   std::vector<uint8_t> input_seen(vertex_count, 0);

@@ -183,15 +183,15 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     }
   }
   if (!builder.complete()) return corrupt("edges left unglued after the traversal");
-  const std::vector<int32_t>& opposite = builder.opposite();
-  uint32_t vertex_count = 0;
-  const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(vertex_count);
+  const std::vector<int32_t>& opposite = builder.glue_table();
+  uint32_t id_space = 0, vertex_count = 0;
+  const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(id_space, vertex_count);
 
-  // Output order and numbering: without hole fans, traversal order as it is.
+  // Output order: without hole fans, traversal order as it is.
   std::vector<uint32_t> order;
   const bool has_hole_fans = !source.dummy_corners.empty();
   if (has_hole_fans) {
-    std::vector<uint8_t> is_dummy(vertex_count, 0);
+    std::vector<uint8_t> is_dummy(id_space, 0);
     for (uint32_t corner : source.dummy_corners) is_dummy[corner_vertex[corner]] = 1;
     std::vector<uint8_t> is_fan(triangles);
     for (uint32_t t = 0; t < triangles; ++t) {
@@ -201,21 +201,22 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     order.reserve(triangles);
     output_order(opposite, builder.run_starts(), is_fan, order);
   }
-  std::vector<uint32_t> output_vertex;
-  const uint32_t output_vertices =
-      number_output_vertices(corner_vertex, vertex_count, has_hole_fans ? &order : nullptr, output_vertex);
   const uint32_t real_triangles = has_hole_fans ? uint32_t(order.size()) : triangles;
 
+  // Output triangles (corners 1, 2, 0), vertices numbered by first appearance as they are written.
   DecodedConnectivity out;
   out.input_vertex_count = input_vertices;
   out.triangles.resize((size_t(real_triangles) + degenerates) * 3);
+  std::vector<uint32_t> output_vertex(id_space, kNoOutputId);
+  uint32_t output_vertices = 0;
   uint32_t* written = out.triangles.data();
   auto write_triangle = [&](uint32_t t) {
     const uint32_t* v = &corner_vertex[size_t(t) * 3];
-    written[0] = output_vertex[v[1]];
-    written[1] = output_vertex[v[2]];
-    written[2] = output_vertex[v[0]];
-    written += 3;
+    for (uint32_t k : {1u, 2u, 0u}) {
+      uint32_t& id = output_vertex[v[k]];
+      if (id == kNoOutputId) id = output_vertices++;
+      *written++ = id;
+    }
   };
   if (has_hole_fans) {
     for (uint32_t t : order) write_triangle(t);

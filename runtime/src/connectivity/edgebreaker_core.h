@@ -60,8 +60,10 @@ class TraversalBuilder {
 
   uint32_t triangle_count() const { return triangle_count_; }
   uint32_t capacity() const { return capacity_; }
-  std::vector<int32_t>& opposite() { return opposite_; }
-  const std::vector<int32_t>& opposite() const { return opposite_; }
+  // Per corner: negative while its edge is free (kFree..., kGatePending), else a corner of the
+  // triangle across the edge: next_corner(opposite corner), stored that way because the zip's
+  // walk around a vertex steps to exactly that corner. Its triangle is the neighbour triangle.
+  const std::vector<int32_t>& glue_table() const { return opposite_; }
   // First triangle of every run, in order.
   const std::vector<uint32_t>& run_starts() const { return run_starts_; }
   // True once every edge of every triangle is glued.
@@ -76,22 +78,23 @@ class TraversalBuilder {
     return true;
   }
 
-  // Vertex id of every corner once the table is complete: ids are dense in [0, vertex count),
-  // and two corners share one iff they are in one swing orbit. Call once, after the last gluing.
-  const std::vector<uint32_t>& resolve_vertices(uint32_t& vertex_count) {
-    // Roots are the smallest id of their set: after full compression, one pass in id order turns
-    // parent_ into the dense number of each id's set.
+  // Vertex of every corner once the table is complete: two corners get the same value iff they
+  // are in one swing orbit. Values are below `id_space` (not dense: each vertex is named by its
+  // smallest provisional id); `vertex_count` is the number of vertices. Call once, after the last
+  // gluing.
+  const std::vector<uint32_t>& resolve_vertices(uint32_t& id_space, uint32_t& vertex_count) {
     const uint32_t ids = uint32_t(parent_.size());
-    for (uint32_t i = 0; i < ids; ++i) parent_[i] = find(i);
-    uint32_t count = 0;
+    uint32_t roots = 0;
     for (uint32_t i = 0; i < ids; ++i) {
-      const uint32_t root = parent_[i];
-      parent_[i] = root == i ? count++ : parent_[root];
+      // Roots are the smallest id of their set, so parent_[parent_[i]] is already final here.
+      parent_[i] = parent_[parent_[i]];
+      roots += parent_[i] == i ? 1u : 0u;
     }
     const size_t corners = size_t(triangle_count_) * 3;
-    for (size_t c = 0; c < corners; ++c) corner_vertex_[c] = parent_[corner_vertex_[c]];
     corner_vertex_.resize(corners);
-    vertex_count = count;
+    for (size_t c = 0; c < corners; ++c) corner_vertex_[c] = parent_[corner_vertex_[c]];
+    id_space = ids;
+    vertex_count = roots;
     return corner_vertex_;
   }
 
@@ -112,8 +115,8 @@ class TraversalBuilder {
       if (triangle_count_ >= capacity_) return false;
       const uint32_t t = triangle_count_++;
       const uint32_t tip = 3 * t;
-      opposite_[gate] = int32_t(tip);
-      opposite_[tip] = int32_t(gate);
+      opposite_[gate] = int32_t(tip + 1);
+      opposite_[tip] = int32_t(next_corner(gate));
       ++glued_pairs_;
       corner_vertex_[tip] = new_vertex();
       corner_vertex_[tip + 1] = corner_vertex_[prev_corner(gate)];
@@ -170,7 +173,7 @@ class TraversalBuilder {
   bool zip(uint32_t c, Source& source) {
     for (;;) {
       uint32_t b = next_corner(c);
-      while (opposite_[b] >= 0) b = next_corner(uint32_t(opposite_[b]));
+      while (opposite_[b] >= 0) b = uint32_t(opposite_[b]);
       const int32_t kind = opposite_[b];
       if ((kind != kFreePassive && kind != kFreeSplitLeft) || !source.accept_zip(c, b, kind == kFreeSplitLeft)) {
         const uint32_t limit = 3 * triangle_count_;
@@ -179,7 +182,7 @@ class TraversalBuilder {
       }
       glue(c, b);
       c = prev_corner(c);
-      while (opposite_[c] >= 0 && c != b) c = prev_corner(uint32_t(opposite_[c]));
+      while (opposite_[c] >= 0 && c != b) c = next_corner(uint32_t(opposite_[c]));
       if (opposite_[c] != kFreeZip) return true;
     }
   }
@@ -208,8 +211,8 @@ class TraversalBuilder {
   // The edge opposite c runs from vertex(next(c)) to vertex(prev(c)); the one opposite b the other
   // way round.
   void glue(uint32_t c, uint32_t b) {
-    opposite_[c] = int32_t(b);
-    opposite_[b] = int32_t(c);
+    opposite_[c] = int32_t(next_corner(b));
+    opposite_[b] = int32_t(next_corner(c));
     ++glued_pairs_;
     unite(corner_vertex_[next_corner(c)], corner_vertex_[prev_corner(b)]);
     unite(corner_vertex_[prev_corner(c)], corner_vertex_[next_corner(b)]);
@@ -228,7 +231,7 @@ class TraversalBuilder {
 // Output order of the traversal's triangles without the hole fans (`is_fan`, one per triangle):
 // traversal order, except that a triangle none of whose neighbours is out yet waits until one is
 // (only triangles entered from a hole's fan ever wait), so that every triangle but a component's
-// first shares an edge with an earlier one. Needs a complete opposite table.
+// first shares an edge with an earlier one. Needs a complete table (TraversalBuilder::glue_table).
 inline void output_order(const std::vector<int32_t>& opposite, const std::vector<uint32_t>& run_starts,
                          const std::vector<uint8_t>& is_fan, std::vector<uint32_t>& order) {
   enum : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
@@ -276,13 +279,14 @@ inline void output_order(const std::vector<int32_t>& opposite, const std::vector
 }
 
 // Output numbering: vertices in order of first appearance in the output triangles, each written
-// as its corners 1, 2, 0 (the tip last). `output_vertex` (one per corner-table vertex) gets the
-// output id, kNoOutputId for vertices in no output triangle (dummies); returns the count. When
+// as its corners 1, 2, 0 (the tip last). `output_vertex` (indexed by the values of
+// TraversalBuilder::resolve_vertices, below `id_space`) gets the output id, kNoOutputId for ids
+// of no vertex in an output triangle (dummies, merged ids); returns the count. When
 // `order` is null, the output is every triangle in traversal order.
 constexpr uint32_t kNoOutputId = 0xFFFFFFFFu;
-inline uint32_t number_output_vertices(const std::vector<uint32_t>& corner_vertex, uint32_t vertex_count,
+inline uint32_t number_output_vertices(const std::vector<uint32_t>& corner_vertex, uint32_t id_space,
                                        const std::vector<uint32_t>* order, std::vector<uint32_t>& output_vertex) {
-  output_vertex.assign(vertex_count, kNoOutputId);
+  output_vertex.assign(id_space, kNoOutputId);
   uint32_t next = 0;
   auto visit = [&](uint32_t t) {
     const uint32_t* v = &corner_vertex[size_t(t) * 3];
