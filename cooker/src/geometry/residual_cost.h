@@ -38,15 +38,15 @@ struct UpdateSink {
 
 // Cost in bits of coding `r` now; the models are not changed (code_residual only reads them
 // through CostSink, the const_cast never writes).
-inline float residual_cost(const geometry::ResidualModel& model, int context, int32_t r) {
+inline float residual_cost(const geometry::ResidualModel& model, int context, int32_t r, int shift) {
   CostSink sink;
-  geometry::code_residual(sink, const_cast<geometry::ResidualModel&>(model), context, r);
+  geometry::code_residual(sink, const_cast<geometry::ResidualModel&>(model), context, r, shift);
   return sink.bits;
 }
 
-inline void update_residual_model(geometry::ResidualModel& model, int context, int32_t r) {
+inline void update_residual_model(geometry::ResidualModel& model, int context, int32_t r, int shift) {
   UpdateSink sink;
-  geometry::code_residual(sink, model, context, r);
+  geometry::code_residual(sink, model, context, r, shift);
 }
 
 }  // namespace coddyac::cooker::geometry_detail

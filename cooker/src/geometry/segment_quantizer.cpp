@@ -18,13 +18,6 @@ using geometry::TemporalPredictor;
 // A basis value is O(1) (unit RMS per frame); coarser steps than this only zero it out.
 constexpr double kMaxBasisStep = 0.25;
 
-bool quantize(double value, float step, int32_t& out) {
-  double q = std::nearbyint(value / double(step));
-  if (!(std::fabs(q) <= double(kMaxQuantized))) return false;
-  out = int32_t(q);
-  return true;
-}
-
 Error step_too_small(const char* what) {
   return make_error(ErrorCode::invalid_argument,
                     std::string("geometry: ") + what + " step too small for the coder's value range");
@@ -32,12 +25,21 @@ Error step_too_small(const char* what) {
 
 bool usable_step(float step) { return std::isfinite(step) && step > 0.0f; }
 
+// log2(1 + r) to within ~0.09 (exponent plus linear mantissa): enough to compare predictors,
+// and far cheaper than std::log2 in the encoder's inner loops.
+inline float approx_log2_1p(double r) {
+  const float f = float(1.0 + r);
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return float(int32_t(bits >> 23) - 127) + float(bits & 0x7FFFFFu) * (1.0f / float(1u << 23));
+}
+
 // Rough cost in bits of coding the residuals with a predictor (log of magnitudes).
 double temporal_cost(const int32_t* values, size_t count, TemporalPredictor predictor) {
   double bits = 0.0;
   for (size_t i = 0; i < count; ++i) {
     double r = std::fabs(double(values[i]) - double(geometry::predict_in_time(values, i, predictor)));
-    bits += std::log2(1.0 + r);
+    bits += approx_log2_1p(r);
   }
   return bits;
 }
@@ -59,17 +61,64 @@ double coefficient_scale(const TrajectoryPca& pca) { return 1.0 / std::sqrt(doub
 
 }  // namespace
 
-Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step) {
+namespace {
+
+double mean_residual_magnitude(const int32_t* values, size_t count, TemporalPredictor predictor) {
+  double sum = 0.0;
+  for (size_t i = 0; i < count; ++i)
+    sum += std::fabs(double(values[i]) - double(geometry::predict_in_time(values, i, predictor)));
+  return count ? sum / double(count) : 0.0;
+}
+
+// One temporal vector: `x` in steps. Rounded to nearest first (which picks the predictor and the
+// shift), then, with lambda > 0, each value the one of its two nearest levels minimising
+// bits + lambda (x - q)^2 in coding order, the models evolving as the writer's will.
+bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q, TemporalPredictor& predictor,
+                       uint8_t& shift) {
+  for (size_t i = 0; i < count; ++i) {
+    const double r = std::nearbyint(x[i]);
+    if (!(std::fabs(r) + 1.0 <= double(kMaxQuantized))) return false;
+    q[i] = int32_t(r);
+  }
+  predictor = choose_temporal_predictor(q, count);
+  shift = uint8_t(geometry::shift_for_mean_magnitude(mean_residual_magnitude(q, count, predictor)));
+  if (!(lambda > 0.0)) return true;
+  geometry::ResidualModel model;
+  std::vector<uint8_t> magnitudes(count);
+  const float lambda_f = float(lambda);
+  for (size_t i = 0; i < count; ++i) {
+    const int context = geometry::temporal_context(magnitudes.data(), i);
+    const int64_t prediction = geometry::predict_in_time(q, i, predictor);
+    const double low = std::floor(x[i]);
+    const float d_low = float(x[i] - low), d_high = 1.0f - d_low;
+    const int32_t r_low = int32_t(int64_t(low) - prediction);
+    const float j_low = residual_cost(model, context, r_low, shift) + lambda_f * d_low * d_low;
+    const float j_high = residual_cost(model, context, r_low + 1, shift) + lambda_f * d_high * d_high;
+    const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
+    update_residual_model(model, context, residual, shift);
+    q[i] = int32_t(prediction + residual);
+    magnitudes[i] = geometry::context_magnitude(residual, shift);
+  }
+  return true;
+}
+
+}  // namespace
+
+Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
+                                      double lambda) {
   const size_t values = size_t(pca.frame_count) * 3;
   const uint32_t K = std::min(basis_count, pca.component_count());
   QuantizedBasis out;
   out.basis_count = K;
   out.mean_step = float(basis_step * pca.diagonal);
   if (!usable_step(out.mean_step)) return make_error(ErrorCode::invalid_argument, "geometry: basis step not positive");
+  std::vector<double> x(values);
   out.mean.assign(values, {});
-  for (size_t j = 0; j < values; ++j)
-    if (!quantize(pca.mean[j], out.mean_step, out.mean[j])) return step_too_small("mean");
-  out.predictors.push_back(choose_temporal_predictor(out.mean.data(), values));
+  out.predictors.assign(K + 1, TemporalPredictor::previous);
+  out.shifts.assign(K + 1, 0);
+  for (size_t j = 0; j < values; ++j) x[j] = pca.mean[j] / double(out.mean_step);
+  if (!quantize_temporal(x.data(), values, lambda, out.mean.data(), out.predictors[0], out.shifts[0]))
+    return step_too_small("mean");
 
   const double sqrt_frames = std::sqrt(double(pca.frame_count));
   out.basis_steps.assign(K, {});
@@ -79,11 +128,11 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
     double step = rms > 0.0 ? basis_step * pca.diagonal / rms : kMaxBasisStep;
     out.basis_steps[k] = float(std::min(step, kMaxBasisStep));
     if (!usable_step(out.basis_steps[k])) return step_too_small("basis");
-    int32_t* q = &out.basis[size_t(k) * values];
     for (size_t j = 0; j < values; ++j)
-      if (!quantize(pca.directions(Eigen::Index(j), k) * sqrt_frames, out.basis_steps[k], q[j]))
-        return step_too_small("basis");
-    out.predictors.push_back(choose_temporal_predictor(q, values));
+      x[j] = pca.directions(Eigen::Index(j), k) * sqrt_frames / double(out.basis_steps[k]);
+    if (!quantize_temporal(x.data(), values, lambda, &out.basis[size_t(k) * values], out.predictors[k + 1],
+                           out.shifts[k + 1]))
+      return step_too_small("basis");
   }
   return out;
 }
@@ -103,13 +152,29 @@ std::vector<uint8_t> choose_weights(const std::vector<int32_t>& rounded, uint32_
     for (uint32_t k = 0; k < K; ++k)
       for (uint32_t w = 0; w < kWeights; ++w) {
         double r = std::fabs(double(row[k]) - double(geometry::predict_weighted(entry, plan.more_refs.data(), &rounded[k], K, w)));
-        cost[size_t(k) * kWeights + w] += std::log2(1.0 + r);
+        cost[size_t(k) * kWeights + w] += approx_log2_1p(r);
       }
   }
   for (uint32_t k = 0; k < K; ++k)
     for (uint32_t w = 0; w < kWeights; ++w)
       if (cost[size_t(k) * kWeights + w] < cost[size_t(k) * kWeights + weights[k]] - 1e-9) weights[k] = uint8_t(w);
   return weights;
+}
+
+// Residual shift per coefficient from the mean residual magnitude of the rounded values.
+std::vector<uint8_t> choose_shifts(const std::vector<int32_t>& rounded, uint32_t K,
+                                   const geometry::VertexPredictionPlan& plan, const std::vector<uint8_t>& weights) {
+  std::vector<double> sum(K, 0.0);
+  for (const geometry::VertexPrediction& entry : plan.entries) {
+    const int32_t* row = &rounded[size_t(entry.row) * K];
+    for (uint32_t k = 0; k < K; ++k)
+      sum[k] += std::fabs(double(row[k]) -
+                          double(geometry::predict_weighted(entry, plan.more_refs.data(), &rounded[k], K, weights[k])));
+  }
+  std::vector<uint8_t> shifts(K);
+  for (uint32_t k = 0; k < K; ++k)
+    shifts[k] = uint8_t(geometry::shift_for_mean_magnitude(sum[k] / double(std::max<size_t>(1, plan.entries.size()))));
+  return shifts;
 }
 
 }  // namespace
@@ -138,6 +203,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       out.values[size_t(i) * K + k] = int32_t(q);
     }
   out.weights = choose_weights(out.values, K, plan);
+  out.shifts = choose_shifts(out.values, K, plan, out.weights);
   if (!(lambda > 0.0) || K == 0) return out;
 
   // Rate-distortion choice between the two levels around each value, in coding order, with the
@@ -160,12 +226,13 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       const double low = std::floor(x[k]);
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
       const int32_t r_low = int32_t(int64_t(low) - prediction);
-      const float j_low = residual_cost(context_models[k], context, r_low) + lambda_f * d_low * d_low;
-      const float j_high = residual_cost(context_models[k], context, r_low + 1) + lambda_f * d_high * d_high;
+      const int shift = out.shifts[k];
+      const float j_low = residual_cost(context_models[k], context, r_low, shift) + lambda_f * d_low * d_low;
+      const float j_high = residual_cost(context_models[k], context, r_low + 1, shift) + lambda_f * d_high * d_high;
       const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
-      update_residual_model(context_models[k], context, residual);
+      update_residual_model(context_models[k], context, residual, shift);
       row[k] = int32_t(prediction + residual);
-      row_magnitude[k] = geometry::saturated_magnitude(residual);
+      row_magnitude[k] = geometry::context_magnitude(residual, shift);
       previous = row_magnitude[k];
     }
   }
@@ -179,16 +246,11 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   const size_t values = size_t(pca.frame_count) * 3;
   entropy::RangeEncoder encoder;
   entropy::BitModel predictor_model;
-  {
-    entropy::IntegerModel model;
-    geometry::encode_temporal_vector(encoder, predictor_model, model, basis.mean, basis.predictors[0]);
-  }
-  for (uint32_t k = 0; k < K; ++k) {
-    entropy::IntegerModel model;
-    geometry::encode_temporal_vector(encoder, predictor_model, model,
+  geometry::encode_temporal_vector(encoder, predictor_model, basis.mean, basis.predictors[0], basis.shifts[0]);
+  for (uint32_t k = 0; k < K; ++k)
+    geometry::encode_temporal_vector(encoder, predictor_model,
                                      std::span<const int32_t>(&basis.basis[size_t(k) * values], values),
-                                     basis.predictors[k + 1]);
-  }
+                                     basis.predictors[k + 1], basis.shifts[k + 1]);
   if (K > 0) {
     std::vector<geometry::ResidualModel> models(size_t(geometry::kPredictionContexts) * K);
     std::vector<uint8_t> magnitudes(size_t(pca.vertex_count) * K, 0);
@@ -204,8 +266,9 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
       for (uint32_t k = 0; k < K; ++k) {
         const int32_t residual =
             int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]));
-        geometry::code_residual(sink, context_models[k], neighbourhood.context(k, previous), residual);
-        row_magnitude[k] = geometry::saturated_magnitude(residual);
+        geometry::code_residual(sink, context_models[k], neighbourhood.context(k, previous), residual,
+                                coefficients.shifts[k]);
+        row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
         previous = row_magnitude[k];
       }
     }
@@ -221,7 +284,8 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   put_f32(out, 20, coefficients.step);
   put_f32(out, 24, basis.mean_step);
   for (uint32_t k = 0; k < K; ++k) put_f32(out, geometry::kFixedHeaderBytes + 4 * size_t(k), basis.basis_steps[k]);
-  for (uint32_t k = 0; k < K; ++k) out[geometry::kFixedHeaderBytes + 4 * size_t(K) + k] = coefficients.weights[k];
+  for (uint32_t k = 0; k < K; ++k)
+    out[geometry::kFixedHeaderBytes + 4 * size_t(K) + k] = uint8_t(coefficients.weights[k] | (coefficients.shifts[k] << 3));
   out.insert(out.end(), payload.begin(), payload.end());
   return out;
 }

@@ -31,6 +31,7 @@ struct QuantizedBasis {
   std::vector<int32_t> mean;                       // 3F
   std::vector<int32_t> basis;                      // K x 3F
   std::vector<geometry::TemporalPredictor> predictors;  // K + 1: mean first
+  std::vector<uint8_t> shifts;                          // K + 1: residual shifts, mean first
 };
 
 // Coefficients, quantized (depends on K, D and the prediction plan).
@@ -39,7 +40,9 @@ struct QuantizedCoefficients {
   float step = 1.0f;
   std::vector<int32_t> values;   // V x K, row-major, rows in input vertex order
   std::vector<uint8_t> weights;  // K: parallelogram weight per coefficient (vertex_prediction.h)
+  std::vector<uint8_t> shifts;   // K: residual shift per coefficient (residual_coding.h)
 };
+
 
 // Rate-distortion trade-off of the coefficient quantizer, in bits per squared step: each value is
 // the one of its two nearest levels minimising bits + lambda (x - q)^2, x in steps, the bits
@@ -50,7 +53,9 @@ struct QuantizedCoefficients {
 inline constexpr double kCoefficientLambda = 10.0;
 
 // Fails (invalid_argument) when a step is so small that values leave the coder's range.
-Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step);
+// The mean and basis values get the same rate-distortion choice as the coefficients (along time).
+Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
+                                      double lambda = kCoefficientLambda);
 // Closed loop in coding order: every prediction uses the values already chosen, exactly what the
 // decoder will have, so the error of each value is below one step (half a step with lambda 0).
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,

@@ -26,6 +26,43 @@ float read_f32(const uint8_t* in) {
 
 bool valid_step(float step) { return std::isfinite(step) && step > 0.0f; }
 
+// The coefficient residuals in plan order. Flattened so that the range decoder's bit decoding is
+// inlined into this loop (the hot path of decoding).
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
+void decode_coefficients(entropy::RangeDecoder& decoder, const geometry::VertexPredictionPlan& plan, uint32_t K,
+                         geometry::ResidualModel* models, const uint8_t* weights, const uint8_t* shifts, int32_t* q,
+                         uint8_t* magnitudes) {
+  const uint32_t* more_refs = plan.more_refs.data();
+  std::vector<int64_t> predictions(K);
+  std::vector<uint32_t> sums(K);
+  for (const geometry::VertexPrediction& entry : plan.entries) {
+    geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+    const uint32_t neighbours = geometry::reference_count(entry.kind);
+    // Everything that depends only on earlier rows first (no dependence on the coder: fast),
+    // then the serial residual decoding.
+    geometry::ResidualNeighbourhood(magnitudes, K, entry.ref, neighbours).sums(K, sums.data());
+    geometry::predict_row(entry, more_refs, q, K, weights, predictions.data());
+    int32_t* row = q + size_t(entry.row) * K;
+    uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
+    uint32_t previous = 0;
+    for (uint32_t k = 0; k < K; ++k) {
+      const int context = geometry::activity_context(sums[k], neighbours, previous);
+      const int32_t residual = geometry::decode_residual(decoder, context_models[k], context, shifts[k]);
+      int64_t value = predictions[k] + residual;
+      if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
+        decoder.mark_corrupt();
+        value = 0;
+      }
+      row[k] = int32_t(value);
+      row_magnitude[k] = geometry::context_magnitude(residual, shifts[k]);
+      previous = row_magnitude[k];
+    }
+    if (decoder.failed()) break;
+  }
+}
+
 }  // namespace
 
 Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, const GeometryLimits& limits) {
@@ -96,15 +133,14 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   for (uint32_t k = 0; k < K; ++k)
     if (!valid_step(read_f32(&bytes[kFixedHeaderBytes + 4 * k])))
       return make_error(ErrorCode::corrupt, "geometry: basis " + std::to_string(k) + " step not a positive finite number");
-  const uint8_t* weights = &bytes[kFixedHeaderBytes + 4ull * K];
+  const uint8_t* coding = &bytes[kFixedHeaderBytes + 4ull * K];
   for (uint32_t k = 0; k < K; ++k)
-    if (weights[k] > geometry::kMaxParallelogramWeight)
-      return make_error(ErrorCode::corrupt, "geometry: coefficient " + std::to_string(k) + " predictor weight " +
-                                                std::to_string(weights[k]) + " out of range");
-
+    if ((coding[k] & 7) > geometry::kMaxParallelogramWeight || (coding[k] >> 3) > geometry::kMaxShift)
+      return make_error(ErrorCode::corrupt, "geometry: coefficient " + std::to_string(k) + " coding byte " +
+                                                std::to_string(coding[k]) + " out of range");
   const std::span<const uint8_t> payload = bytes.subspan(header_bytes);
   const size_t values = 3ull * F;
-  const uint64_t decisions = uint64_t(values) * (K + 1) * geometry::kMinDecisionsPerInteger + uint64_t(V) * K;
+  const uint64_t decisions = uint64_t(values) * (K + 1) + uint64_t(V) * K;
   if (decisions > (uint64_t(payload.size()) + 8) * geometry::kMaxDecisionsPerByte)
     return make_error(ErrorCode::truncated, "geometry: " + std::to_string(payload.size()) +
                                                 " payload bytes cannot hold " +
@@ -126,54 +162,41 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
 
   entropy::RangeDecoder decoder(payload);
   entropy::BitModel predictor_model;
+  std::vector<uint8_t> magnitudes;  // context scratch: per value, then per row and k
+  try {
+    magnitudes.assign(std::max(values, size_t(V) * K), 0);
+  } catch (const std::bad_alloc&) {
+    return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the decoder's contexts");
+  }
   {
-    entropy::IntegerModel model;
     std::span<int32_t> q(quantized.data(), values);
-    geometry::decode_temporal_vector(decoder, predictor_model, model, q);
+    geometry::decode_temporal_vector(decoder, predictor_model, q, magnitudes.data());
     for (size_t i = 0; i < values; ++i) segment.mean[i] = geometry::dequantize(q[i], mean_step);
   }
-  for (uint32_t k = 0; k < K; ++k) {
-    entropy::IntegerModel model;
+  for (uint32_t k = 0; k < K && !decoder.failed(); ++k) {
     std::span<int32_t> q(quantized.data(), values);
-    geometry::decode_temporal_vector(decoder, predictor_model, model, q);
+    geometry::decode_temporal_vector(decoder, predictor_model, q, magnitudes.data());
     const float step = read_f32(&bytes[kFixedHeaderBytes + 4 * k]);
     float* out = &segment.basis[size_t(k) * values];
     for (size_t i = 0; i < values; ++i) out[i] = geometry::dequantize(q[i], step);
-    if (decoder.failed()) break;
   }
   if (K > 0 && !decoder.failed()) {
     std::vector<geometry::ResidualModel> models;
-    std::vector<uint8_t> magnitudes;  // |residual| saturated at 255, per row and k: the contexts
+    std::vector<uint8_t> weights(K), shifts(K);
     try {
       models.resize(size_t(geometry::kPredictionContexts) * K);
-      magnitudes.assign(size_t(V) * K, 0);
     } catch (const std::bad_alloc&) {
       return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the coefficient models");
     }
-    int32_t* q = quantized.data();
-    const uint32_t* more_refs = plan.more_refs.data();
-    for (const geometry::VertexPrediction& entry : plan.entries) {
-      geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
-      const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
-                                                          geometry::reference_count(entry.kind));
-      int32_t* row = q + size_t(entry.row) * K;
-      uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
-      uint32_t previous = 0;
-      for (uint32_t k = 0; k < K; ++k) {
-        const int32_t residual = geometry::decode_residual(decoder, context_models[k], neighbourhood.context(k, previous));
-        int64_t value = geometry::predict_weighted(entry, more_refs, q + k, K, weights[k]) + residual;
-        if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
-          decoder.mark_corrupt();
-          value = 0;
-        }
-        row[k] = int32_t(value);
-        row_magnitude[k] = geometry::saturated_magnitude(residual);
-        previous = row_magnitude[k];
-      }
-      if (decoder.failed()) break;
+    for (uint32_t k = 0; k < K; ++k) {
+      weights[k] = coding[k] & 7;
+      shifts[k] = coding[k] >> 3;
     }
+    std::fill(magnitudes.begin(), magnitudes.end(), uint8_t(0));
+    decode_coefficients(decoder, plan, K, models.data(), weights.data(), shifts.data(), quantized.data(),
+                        magnitudes.data());
     for (size_t i = 0; i < size_t(V) * K; ++i)
-      segment.coefficients[i] = geometry::dequantize(q[i], coefficient_step);
+      segment.coefficients[i] = geometry::dequantize(quantized[i], coefficient_step);
   }
   if (decoder.overrun()) return make_error(ErrorCode::truncated, "geometry: payload ends before its values");
   if (decoder.failed()) return make_error(ErrorCode::corrupt, "geometry: impossible value in the payload");

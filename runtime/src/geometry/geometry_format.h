@@ -9,16 +9,18 @@
 //  20  f32 coefficient_step        (absolute, model units)
 //  24  f32 mean_step               (absolute, model units)
 //  28  K x f32 basis_step[k]       (the basis has unit RMS per frame: |b_k|^2 = F)
-//  28 + 4K: K x u8 weight[k]    (parallelogram weight of coefficient k, vertex_prediction.h)
+//  28 + 4K: K x u8 coding[k]    (parallelogram weight of coefficient k in bits 0-2, <= 4, see
+//                                 vertex_prediction.h; its residual shift in bits 3-7, <= 24)
 //  28 + 5K: one range coded payload:
-//     mean:  temporal predictor bit, then 3F residuals (one IntegerModel)
-//     basis: for each k, temporal predictor bit, then 3F residuals (one IntegerModel per k)
+//     mean:  temporal predictor bit, 5-bit shift, then 3F residuals (residual_coding.h, one model)
+//     basis: for each k the same (one model per k)
 //     coefficients: rows in VertexPredictionPlan order, K residuals per row (residual_coding.h),
 //        the model chosen by (prediction context, k), its context by the neighbourhood activity
 // All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step.
 #pragma once
 
 #include "entropy/range_coder.h"
+#include "geometry/residual_coding.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -33,11 +35,10 @@ inline constexpr size_t header_bytes(uint32_t basis_count) { return kFixedHeader
 // Quantized values stay within +-2^28, so every prediction (at most three terms) fits in int32.
 inline constexpr int32_t kMaxQuantized = 1 << 28;
 // A binary decision costs at least ~0.00106 bits (the models never go beyond probability
-// 1 - 48/65536): at most ~7570 decisions per byte of payload. A mean or basis value (IntegerModel)
-// takes at least 6 decisions, a coefficient residual at least 1. The decoder refuses counts the
+// 1 - 48/65536): at most ~7570 decisions per byte of payload. Every value takes at least 1. The decoder refuses counts the
 // payload cannot hold before allocating anything for them.
 inline constexpr uint64_t kMaxDecisionsPerByte = 7600;
-inline constexpr uint64_t kMinDecisionsPerInteger = 6;
+
 
 // Temporal predictors of a trajectory-like vector (3F values, axes interleaved).
 enum class TemporalPredictor : uint8_t { previous = 0, linear = 1 };
@@ -57,13 +58,27 @@ inline uint32_t read_u32(const uint8_t* in) {
   return uint32_t(in[0]) | (uint32_t(in[1]) << 8) | (uint32_t(in[2]) << 16) | (uint32_t(in[3]) << 24);
 }
 
-// Codes one temporal vector: the predictor bit, then the residuals. `values` within kMaxQuantized.
-void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& predictor_model,
-                            entropy::IntegerModel& model, std::span<const int32_t> values,
-                            TemporalPredictor predictor);
+// Temporal vectors carry their residual shift in kShiftBits direct bits after the predictor bit.
+inline constexpr int kShiftBits = 5;
 
-// Decodes one temporal vector into `values`; marks the decoder corrupt on values beyond kMaxQuantized.
+// Residual context of value i of a temporal vector: the residual magnitudes of the same axis one
+// frame earlier and of the previous value (geometry/residual_coding.h activity_context).
+inline int temporal_context(const uint8_t* magnitudes, size_t i);
+
+// Codes one temporal vector: the predictor bit, the shift, then the residuals (one fresh model).
+// `values` within kMaxQuantized, shift <= kMaxShift.
+void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& predictor_model,
+                            std::span<const int32_t> values, TemporalPredictor predictor, int shift);
+
+// Decodes one temporal vector into `values`; `magnitudes` is scratch of values.size() bytes.
+// Marks the decoder corrupt on values beyond kMaxQuantized or a shift beyond kMaxShift.
 void decode_temporal_vector(entropy::RangeDecoder& decoder, entropy::BitModel& predictor_model,
-                            entropy::IntegerModel& model, std::span<int32_t> values);
+                            std::span<int32_t> values, uint8_t* magnitudes);
+
+inline int temporal_context(const uint8_t* magnitudes, size_t i) {
+  const uint32_t earlier = i >= 3 ? magnitudes[i - 3] : 0;
+  const uint32_t previous = i >= 1 ? magnitudes[i - 1] : 0;
+  return activity_context(earlier, i >= 3 ? 1 : 0, previous);
+}
 
 }  // namespace coddyac::geometry

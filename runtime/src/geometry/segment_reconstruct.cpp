@@ -2,6 +2,14 @@
 #include <coddyac/segment.h>
 
 #include <algorithm>
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's AVX-512 shuffle intrinsics start from _mm512_undefined_ps(), which its
+// maybe-uninitialized analysis flags (a known false positive).
+#if !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <immintrin.h>
+#endif
 #include <cassert>
 #include <vector>
 
@@ -91,6 +99,65 @@ void reconstruct_rows(const float* coefficients, uint32_t K, uint32_t used, cons
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
+#define CODDYAC_RECONSTRUCT_AVX512 1
+
+// Sixteen vectors to the vector of their sixteen horizontal sums (lane p = sum of v[p]): a
+// transpose-and-add tree, 46 instructions for 16 sums instead of ~4 each.
+__attribute__((target("avx512f"))) inline __m512 sum_sixteen(const __m512 v[16]) {
+  __m512 w[8], x[4], y[2];
+  for (int i = 0; i < 8; ++i)  // halves: [v_2i (8) | v_2i+1 (8)]
+    w[i] = _mm512_add_ps(_mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0x44),
+                         _mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0xEE));
+  for (int i = 0; i < 4; ++i)  // quarters: [v_4i | v_4i+1 | v_4i+2 | v_4i+3], 4 lanes each
+    x[i] = _mm512_add_ps(_mm512_shuffle_f32x4(w[2 * i], w[2 * i + 1], 0x88),
+                         _mm512_shuffle_f32x4(w[2 * i], w[2 * i + 1], 0xDD));
+  for (int i = 0; i < 2; ++i)  // 128-bit lane j: [v_8i+j (2), v_8i+4+j (2)]
+    y[i] = _mm512_add_ps(_mm512_shuffle_ps(x[2 * i], x[2 * i + 1], 0x44),
+                         _mm512_shuffle_ps(x[2 * i], x[2 * i + 1], 0xEE));
+  // lane j element e: v_4e+j
+  __m512 s = _mm512_add_ps(_mm512_shuffle_ps(y[0], y[1], 0x88), _mm512_shuffle_ps(y[0], y[1], 0xDD));
+  const __m512i order = _mm512_set_epi32(15, 11, 7, 3, 14, 10, 6, 2, 13, 9, 5, 1, 12, 8, 4, 0);
+  return _mm512_permutexvar_ps(order, s);
+}
+
+// Five vertices per pass: fifteen dot products (vertex x axis) of 16-lane chunks, summed by one
+// tree into the fifteen output floats, which are contiguous in `out`. The frame's basis rows are
+// zero padded to a multiple of 16; the coefficient rows are read with masked loads (no access
+// past a row's K values).
+__attribute__((target("avx512f"))) void reconstruct_rows_avx512(const float* coefficients, uint32_t K,
+                                                                 uint32_t used, const float* bx, const float* by,
+                                                                 const float* bz, const float mean[3],
+                                                                 uint32_t vertex_count, float* out) {
+  const uint32_t chunks = (used + 15) / 16;
+  const __mmask16 last = __mmask16((1u << (used - 16 * (chunks - 1))) - 1u);  // 1..16 lanes
+  alignas(64) float mean_pattern[16];
+  for (int i = 0; i < 15; ++i) mean_pattern[i] = mean[i % 3];
+  mean_pattern[15] = 0.0f;
+  const __m512 means = _mm512_load_ps(mean_pattern);
+  for (uint32_t v = 0; v < vertex_count; v += 5) {
+    const uint32_t n = std::min(5u, vertex_count - v);
+    const float* rows[5];
+    for (uint32_t i = 0; i < 5; ++i) rows[i] = coefficients + size_t(v + (i < n ? i : 0)) * K;
+    __m512 acc[16];
+    for (int i = 0; i < 16; ++i) acc[i] = _mm512_setzero_ps();
+    for (uint32_t c = 0; c < chunks; ++c) {
+      const __mmask16 mask = c + 1 == chunks ? last : __mmask16(0xFFFF);
+      const __m512 px = _mm512_loadu_ps(bx + 16 * c), py = _mm512_loadu_ps(by + 16 * c),
+                   pz = _mm512_loadu_ps(bz + 16 * c);
+      for (int i = 0; i < 5; ++i) {
+        const __m512 a = _mm512_maskz_loadu_ps(mask, rows[i] + 16 * c);
+        acc[3 * i] = _mm512_fmadd_ps(a, px, acc[3 * i]);
+        acc[3 * i + 1] = _mm512_fmadd_ps(a, py, acc[3 * i + 1]);
+        acc[3 * i + 2] = _mm512_fmadd_ps(a, pz, acc[3 * i + 2]);
+      }
+    }
+    const __m512 sums = _mm512_add_ps(sum_sixteen(acc), means);
+    _mm512_mask_storeu_ps(out + 3 * size_t(v), __mmask16((1u << (3 * n)) - 1u), sums);
+  }
+}
+#endif
+
 }  // namespace
 
 void DecodedSegment::reconstruct_frame(uint32_t frame, std::span<float> positions, uint32_t basis_limit) const {
@@ -108,12 +175,14 @@ void DecodedSegment::reconstruct_frame(uint32_t frame, std::span<float> position
     }
     return;
   }
-  // The frame's basis values, gathered per axis so each vertex reads three contiguous rows.
+  // The frame's basis values, gathered per axis (zero padded to 16) so each vertex reads three
+  // contiguous rows.
+  const uint32_t padded = (used + 15) / 16 * 16;
   thread_local std::vector<float> frame_basis;
-  frame_basis.resize(3 * size_t(used));
+  frame_basis.assign(3 * size_t(padded), 0.0f);
   float* bx = frame_basis.data();
-  float* by = bx + used;
-  float* bz = by + used;
+  float* by = bx + padded;
+  float* bz = by + padded;
   for (uint32_t k = 0; k < used; ++k) {
     const float* b = &basis[size_t(k) * values + 3 * size_t(frame)];
     bx[k] = b[0];
@@ -121,6 +190,13 @@ void DecodedSegment::reconstruct_frame(uint32_t frame, std::span<float> position
     bz[k] = b[2];
   }
   const float frame_mean[3] = {mx, my, mz};
+#ifdef CODDYAC_RECONSTRUCT_AVX512
+  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
+  if (has_avx512) {
+    reconstruct_rows_avx512(coefficients.data(), K, used, bx, by, bz, frame_mean, vertex_count, positions.data());
+    return;
+  }
+#endif
   reconstruct_rows(coefficients.data(), K, used, bx, by, bz, frame_mean, 0, vertex_count, positions.data());
 }
 

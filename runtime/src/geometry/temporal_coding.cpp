@@ -1,26 +1,47 @@
 #include "geometry/geometry_format.h"
+#include "geometry/residual_coding.h"
+
+#include <vector>
 
 namespace coddyac::geometry {
 
 void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& predictor_model,
-                            entropy::IntegerModel& model, std::span<const int32_t> values,
-                            TemporalPredictor predictor) {
+                            std::span<const int32_t> values, TemporalPredictor predictor, int shift) {
   encoder.encode_bit(predictor_model, predictor == TemporalPredictor::linear ? 1 : 0);
-  for (size_t i = 0; i < values.size(); ++i)
-    model.encode(encoder, int32_t(int64_t(values[i]) - predict_in_time(values.data(), i, predictor)));
+  encoder.encode_direct_bits(uint32_t(shift), kShiftBits);
+  ResidualModel model;
+  EncoderSink sink{encoder};
+  std::vector<uint8_t> magnitudes(values.size());
+  for (size_t i = 0; i < values.size(); ++i) {
+    const int32_t r = int32_t(int64_t(values[i]) - predict_in_time(values.data(), i, predictor));
+    code_residual(sink, model, temporal_context(magnitudes.data(), i), r, shift);
+    magnitudes[i] = context_magnitude(r, shift);
+  }
 }
 
+// Flattened: the range decoder's bit decoding inlined into the loop.
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
 void decode_temporal_vector(entropy::RangeDecoder& decoder, entropy::BitModel& predictor_model,
-                            entropy::IntegerModel& model, std::span<int32_t> values) {
+                            std::span<int32_t> values, uint8_t* magnitudes) {
   TemporalPredictor predictor =
       decoder.decode_bit(predictor_model) ? TemporalPredictor::linear : TemporalPredictor::previous;
+  const int shift = int(decoder.decode_direct_bits(kShiftBits));
+  if (shift > kMaxShift) {
+    decoder.mark_corrupt();
+    return;
+  }
+  ResidualModel model;
   for (size_t i = 0; i < values.size(); ++i) {
-    int64_t value = predict_in_time(values.data(), i, predictor) + model.decode(decoder);
+    const int32_t r = decode_residual(decoder, model, temporal_context(magnitudes, i), shift);
+    int64_t value = predict_in_time(values.data(), i, predictor) + r;
     if (value > kMaxQuantized || value < -kMaxQuantized) {
       decoder.mark_corrupt();
       value = 0;
     }
     values[i] = int32_t(value);
+    magnitudes[i] = context_magnitude(r, shift);
   }
 }
 

@@ -90,6 +90,40 @@ inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* m
   return floor_divide(sum + den / 2, den);
 }
 
+// The predictions of all K coefficients of one entry's row at once (predict_weighted for each k;
+// they read only earlier rows). `values` is the V x K matrix, `weights` K, `out` K.
+inline void predict_row(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values, uint32_t K,
+                        const uint8_t* weights, int64_t* out) {
+  const int32_t* a = values + size_t(entry.ref[0]) * K;
+  const int32_t* b = values + size_t(entry.ref[1]) * K;
+  const int32_t* c = values + size_t(entry.ref[2]) * K;
+  switch (entry.kind) {
+    case PredictorKind::zero:
+      for (uint32_t k = 0; k < K; ++k) out[k] = 0;
+      return;
+    case PredictorKind::copy:
+      for (uint32_t k = 0; k < K; ++k) out[k] = a[k];
+      return;
+    case PredictorKind::midpoint:
+      for (uint32_t k = 0; k < K; ++k) out[k] = (int64_t(a[k]) + b[k]) >> 1;
+      return;
+    case PredictorKind::linear:
+      for (uint32_t k = 0; k < K; ++k) out[k] = 2 * int64_t(a[k]) - b[k];
+      return;
+    case PredictorKind::parallelogram:
+      break;
+  }
+  if (entry.parallelograms == 1) {
+    for (uint32_t k = 0; k < K; ++k) {
+      const int64_t ab = int64_t(a[k]) + b[k];
+      out[k] = weights[k] == kMaxParallelogramWeight ? ab - c[k]
+                                                     : (4 * ab + int64_t(weights[k]) * (ab - 2 * int64_t(c[k])) + 4) >> 3;
+    }
+    return;
+  }
+  for (uint32_t k = 0; k < K; ++k) out[k] = predict_weighted(entry, more_refs, values + k, K, weights[k]);
+}
+
 // How many earlier rows a predictor reads (the residual context looks at theirs).
 inline uint32_t reference_count(PredictorKind kind) {
   switch (kind) {

@@ -119,6 +119,8 @@ double thread_seconds() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
+int g_decode_reps = 7;
+
 void run(const Sequence& seq, const std::vector<double>& targets) {
   auto real = edgebreaker_connectivity(seq.triangles, seq.vertex_count);
   if (!real) return;
@@ -150,7 +152,7 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
     std::vector<float> out(size_t(seq.vertex_count) * 3);
     // Full decode = entropy decoding + reconstruction of every frame, on this thread's CPU time
     // (best of several runs); both parts also shown apart.
-    const int reps = 7;
+    const int reps = g_decode_reps;
     double best_decode = 1e30, best_reconstruct = 1e30;
     for (int r = 0; r < reps; ++r) {
       double t0 = thread_seconds();
@@ -189,7 +191,7 @@ Sequence generated_sheet(uint32_t width, uint32_t height, uint32_t frame_count) 
 
 }  // namespace
 
-// Usage: geometry_bench [--targets=0.1,0.2,...] [names...]; names: chickenCrossing pcow
+// Usage: geometry_bench [--targets=0.1,0.2,...] [--decode-reps=7] [names...]; names: chickenCrossing pcow
 // horse-gallop generated (default: all four), generated16k and generated36k (cook-time sizes, only
 // when named).
 int main(int argc, char** argv) {
@@ -197,6 +199,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
+    if (arg.rfind("--decode-reps=", 0) == 0) {  // more runs of the decode, for profiling
+      g_decode_reps = std::max(1, std::stoi(arg.substr(14)));
+      continue;
+    }
     if (arg.rfind("--targets=", 0) == 0) {
       targets.clear();
       std::stringstream list(arg.substr(10));
