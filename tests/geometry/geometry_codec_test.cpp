@@ -5,6 +5,7 @@
 #include "geometry/geometry_decoder.h"
 #include "geometry/geometry_format.h"
 #include "geometry/segment_quantizer.h"
+#include "geometry/segment_reconstruct.h"
 #include "geometry/trajectory_pca.h"
 #include "geometry/vertex_prediction.h"
 #include "geometry_test_meshes.h"
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <tuple>
 
 namespace coddyac {
 namespace {
@@ -287,6 +289,36 @@ TEST(GeometryCodec, ReconstructWithFewerBasesIsTheTruncatedSum) {
       for (uint32_t k = 0; k < 2; ++k) expected += s.coefficients[i * s.basis_count + k] * s.basis[k * 30 + 12 + a];
       EXPECT_NEAR(p[3 * i + a], expected, 1e-5);
     }
+}
+
+TEST(GeometryCodec, ReconstructFramesEqualsFrameByFrame) {
+  // The batch reconstruction (vertex blocks of 64, coefficients transposed) gives the positions
+  // reconstruct_frame gives, up to float summation order: for vertex counts around the block size,
+  // K below and above a vector width, a basis limit, and runs of frames that start mid-segment.
+  for (auto [width, height, K] : {std::tuple{9u, 7u, 5u}, std::tuple{13u, 10u, 21u}, std::tuple{8u, 8u, 40u}}) {
+    Fixture fx = make_fixture(width, height, 30, 3);
+    auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {K, 1.0 / 2000, 1.0 / 4000});
+    ASSERT_TRUE(encoded) << encoded.error().describe();
+    auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
+    ASSERT_TRUE(decoded);
+    const uint32_t V = decoded->vertex_count;
+    for (uint32_t limit : {~0u, 3u}) {
+      for (auto [first, count] : {std::pair{0u, 30u}, std::pair{7u, 11u}, std::pair{29u, 1u}}) {
+        std::vector<float> batch(size_t(count) * V * 3, -1.0f), single(size_t(V) * 3);
+        geometry::reconstruct_frames(*decoded, first, count, batch, limit);
+        for (uint32_t f = 0; f < count; ++f) {
+          decoded->reconstruct_frame(first + f, single, limit);
+          for (size_t i = 0; i < single.size(); ++i)
+            ASSERT_NEAR(batch[size_t(f) * V * 3 + i], single[i], 1e-5f * (1.0f + std::fabs(single[i])))
+                << "K " << K << " limit " << limit << " frame " << first + f << " value " << i;
+        }
+      }
+    }
+    // Out of range: nothing written.
+    std::vector<float> untouched(size_t(2) * V * 3, 7.0f);
+    geometry::reconstruct_frames(*decoded, 29, 2, untouched);
+    EXPECT_EQ(untouched[0], 7.0f);
+  }
 }
 
 TEST(GeometryCodec, RejectsInvalidEncoderInput) {

@@ -1,4 +1,6 @@
 // DecodedSegment::reconstruct_frame: p = mean + sum_k c_k * b_k for one frame, on the CPU.
+#include "geometry/segment_reconstruct.h"
+
 #include <coddyac/segment.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <immintrin.h>
 #endif
 #include <cassert>
+#include <cstdint>
 #include <vector>
 
 namespace coddyac {
@@ -156,9 +159,116 @@ __attribute__((target("avx512f"))) void reconstruct_rows_avx512(const float* coe
     _mm512_mask_storeu_ps(out + 3 * size_t(v), __mmask16((1u << (3 * n)) - 1u), sums);
   }
 }
+
+// Many frames: vertices in blocks of 64, their coefficients transposed once into k-major lanes
+// (64 floats per k), then for every frame 12 accumulators (4 x 16 vertices, 3 axes) take one
+// broadcast basis value per axis and k: no horizontal sums, and the block stays in L1 across
+// frames instead of the whole coefficient matrix streaming through the caches every frame.
+constexpr uint32_t kBlock = 64;
+
+__attribute__((target("avx512f"))) void reconstruct_block_frames_avx512(
+    const float* transposed, uint32_t used, const float* frame_basis, const float* frame_means, uint32_t count,
+    uint32_t vertices, size_t frame_stride, float* out) {
+  // Interleaving x, y, z of 16 vertices into 48 floats: output lane e of vector j is element
+  // 16 j + e, vertex (16 j + e) / 3, axis (16 j + e) % 3.
+  alignas(64) int32_t xy_index[3][16], z_index[3][16];
+  __mmask16 z_mask[3] = {0, 0, 0};
+  for (int j = 0; j < 3; ++j)
+    for (int e = 0; e < 16; ++e) {
+      const int element = 16 * j + e, vertex = element / 3, axis = element % 3;
+      xy_index[j][e] = axis == 1 ? 16 + vertex : vertex;
+      z_index[j][e] = vertex;
+      if (axis == 2) z_mask[j] = __mmask16(z_mask[j] | (1u << e));
+    }
+  __m512i xy_idx[3], z_idx[3];
+  for (int j = 0; j < 3; ++j) {
+    xy_idx[j] = _mm512_load_si512(xy_index[j]);
+    z_idx[j] = _mm512_load_si512(z_index[j]);
+  }
+  alignas(64) float tail[3 * kBlock];
+  for (uint32_t f = 0; f < count; ++f) {
+    const float* bx = frame_basis + size_t(f) * 3 * used;
+    const float* by = bx + used;
+    const float* bz = by + used;
+    __m512 acc[12];
+    for (int g = 0; g < 4; ++g) {
+      acc[3 * g] = _mm512_set1_ps(frame_means[3 * f]);
+      acc[3 * g + 1] = _mm512_set1_ps(frame_means[3 * f + 1]);
+      acc[3 * g + 2] = _mm512_set1_ps(frame_means[3 * f + 2]);
+    }
+    const float* c = transposed;
+    for (uint32_t k = 0; k < used; ++k, c += kBlock) {
+      const __m512 px = _mm512_set1_ps(bx[k]), py = _mm512_set1_ps(by[k]), pz = _mm512_set1_ps(bz[k]);
+      for (int g = 0; g < 4; ++g) {
+        const __m512 a = _mm512_load_ps(c + 16 * g);
+        acc[3 * g] = _mm512_fmadd_ps(a, px, acc[3 * g]);
+        acc[3 * g + 1] = _mm512_fmadd_ps(a, py, acc[3 * g + 1]);
+        acc[3 * g + 2] = _mm512_fmadd_ps(a, pz, acc[3 * g + 2]);
+      }
+    }
+    float* o = out + f * frame_stride;
+    float* target = vertices == kBlock ? o : tail;
+    for (int g = 0; g < 4; ++g)
+      for (int j = 0; j < 3; ++j) {
+        __m512 v = _mm512_permutex2var_ps(acc[3 * g], xy_idx[j], acc[3 * g + 1]);
+        v = _mm512_mask_permutexvar_ps(v, z_mask[j], z_idx[j], acc[3 * g + 2]);
+        _mm512_storeu_ps(target + 48 * g + 16 * j, v);
+      }
+    if (vertices != kBlock)
+      for (uint32_t i = 0; i < 3 * vertices; ++i) o[i] = tail[i];
+  }
+}
+
+bool reconstruct_frames_avx512(const DecodedSegment& s, uint32_t first, uint32_t count, uint32_t used, float* out) {
+  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
+  if (!has_avx512) return false;
+  const uint32_t K = s.basis_count, V = s.vertex_count;
+  const size_t values = size_t(s.frame_count) * 3;
+  thread_local std::vector<float> frame_basis, frame_means, transposed_storage;
+  frame_basis.resize(size_t(count) * 3 * used);
+  frame_means.resize(size_t(count) * 3);
+  for (uint32_t f = 0; f < count; ++f) {
+    float* b = &frame_basis[size_t(f) * 3 * used];
+    for (uint32_t k = 0; k < used; ++k)
+      for (uint32_t a = 0; a < 3; ++a) b[a * used + k] = s.basis[size_t(k) * values + 3 * size_t(first + f) + a];
+    for (uint32_t a = 0; a < 3; ++a) frame_means[3 * size_t(f) + a] = s.mean[3 * size_t(first + f) + a];
+  }
+  transposed_storage.resize(size_t(used) * kBlock + 16);
+  // 64-byte aligned view for the aligned loads.
+  float* transposed = transposed_storage.data();
+  while (reinterpret_cast<uintptr_t>(transposed) % 64 != 0) ++transposed;
+  const size_t frame_stride = size_t(V) * 3;
+  for (uint32_t v0 = 0; v0 < V; v0 += kBlock) {
+    const uint32_t n = std::min(kBlock, V - v0);
+    for (uint32_t k = 0; k < used; ++k) {
+      float* column = transposed + size_t(k) * kBlock;
+      for (uint32_t i = 0; i < n; ++i) column[i] = s.coefficients[size_t(v0 + i) * K + k];
+      for (uint32_t i = n; i < kBlock; ++i) column[i] = 0.0f;
+    }
+    reconstruct_block_frames_avx512(transposed, used, frame_basis.data(), frame_means.data(), count, n, frame_stride,
+                                    out + 3 * size_t(v0));
+  }
+  return true;
+}
 #endif
 
 }  // namespace
+
+namespace geometry {
+
+void reconstruct_frames(const DecodedSegment& segment, uint32_t first, uint32_t count, std::span<float> positions,
+                        uint32_t basis_limit) {
+  const size_t frame_floats = size_t(segment.vertex_count) * 3;
+  if (uint64_t(first) + count > segment.frame_count || positions.size() < frame_floats * count) return;
+  const uint32_t used = std::min(basis_limit, segment.basis_count);
+#ifdef CODDYAC_RECONSTRUCT_AVX512
+  if (used > 0 && count > 1 && reconstruct_frames_avx512(segment, first, count, used, positions.data())) return;
+#endif
+  for (uint32_t f = 0; f < count; ++f)
+    segment.reconstruct_frame(first + f, positions.subspan(f * frame_floats, frame_floats), basis_limit);
+}
+
+}  // namespace geometry
 
 void DecodedSegment::reconstruct_frame(uint32_t frame, std::span<float> positions, uint32_t basis_limit) const {
   assert(frame < frame_count && positions.size() >= size_t(vertex_count) * 3);

@@ -13,6 +13,7 @@
 #include <coddyac/cooker/geometry_encoder.h>
 
 #include "geometry/geometry_decoder.h"
+#include "geometry/segment_reconstruct.h"
 #include "geometry/geometry_test_meshes.h"
 
 #include <algorithm>
@@ -132,7 +133,7 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
               seq.name.c_str(), seq.vertex_count, seq.frame_count, seq.triangles.size() / 3, real->bytes,
               connectivity_bits / vertex_frames);
   std::printf("  target%%     K    D (rel)     Q (rel)   geom bytes  conn bytes  bpfv geom  bpfv total    KG%%  "
-              "encode s (cpu s)  decode ns/vf (entropy + reconstruct)\n");
+              "encode s (cpu s)  decode ns/vf (entropy + reconstruct all frames; reconstruct_frame each)\n");
   auto plan = geometry::build_vertex_prediction(connectivity);
   if (!plan) return;
   for (double target : targets) {
@@ -150,10 +151,12 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
       continue;
     }
     std::vector<float> out(size_t(seq.vertex_count) * 3);
-    // Full decode = entropy decoding + reconstruction of every frame, on this thread's CPU time
-    // (best of several runs); both parts also shown apart.
+    std::vector<float> all(size_t(seq.vertex_count) * 3 * seq.frame_count);
+    // Full decode = entropy decoding + reconstruction of every frame (geometry::reconstruct_frames,
+    // all at once), on this thread's CPU time (best of several runs); the parts also shown apart,
+    // and the frame-by-frame reconstruct_frame for reference.
     const int reps = g_decode_reps;
-    double best_decode = 1e30, best_reconstruct = 1e30;
+    double best_decode = 1e30, best_reconstruct = 1e30, best_per_frame = 1e30;
     for (int r = 0; r < reps; ++r) {
       double t0 = thread_seconds();
       auto decoded = decode_geometry(encoded->bytes, *plan);
@@ -162,18 +165,22 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
         return;
       }
       double t1 = thread_seconds();
-      for (uint32_t f = 0; f < seq.frame_count; ++f) decoded->reconstruct_frame(f, out);
+      geometry::reconstruct_frames(*decoded, 0, seq.frame_count, all);
       double t2 = thread_seconds();
+      for (uint32_t f = 0; f < seq.frame_count; ++f) decoded->reconstruct_frame(f, out);
+      double t3 = thread_seconds();
       best_decode = std::min(best_decode, t1 - t0);
       best_reconstruct = std::min(best_reconstruct, t2 - t1);
+      best_per_frame = std::min(best_per_frame, t3 - t2);
     }
     const double best = best_decode + best_reconstruct;
     const double bits = 8.0 * double(encoded->bytes.size());
-    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %10zu  %10zu  %9.3f  %10.3f  %6.3f  %7.3f (%6.3f)  %8.2f (%.2f + %.2f)\n",
+    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %10zu  %10zu  %9.3f  %10.3f  %6.3f  %7.3f (%6.3f)  %8.2f (%.2f + %.2f; per frame %.2f)\n",
                 target, encoded->params.basis_count, encoded->params.coefficient_step, encoded->params.basis_step,
                 encoded->bytes.size(), real->bytes, bits / vertex_frames, (bits + connectivity_bits) / vertex_frames,
                 encoded->kg_error_percent, encode_s, encode_cpu, best * 1e9 / vertex_frames,
-                best_decode * 1e9 / vertex_frames, best_reconstruct * 1e9 / vertex_frames);
+                best_decode * 1e9 / vertex_frames, best_reconstruct * 1e9 / vertex_frames,
+                best_per_frame * 1e9 / vertex_frames);
     std::fflush(stdout);
   }
 }
