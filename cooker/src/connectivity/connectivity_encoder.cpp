@@ -303,9 +303,12 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   }
   std::vector<uint32_t> order;
   if (mesh.holes > 0) {
-    std::vector<uint8_t> is_fan(mesh.triangle_count);
-    for (uint32_t t = 0; t < mesh.triangle_count; ++t) is_fan[t] = mesh_corner[3 * t] / 3 >= mesh.real_triangle_count;
-    output_order(opposite, builder.run_starts(), is_fan, order);
+    std::vector<uint8_t> state(mesh.triangle_count);
+    for (uint32_t t = 0; t < mesh.triangle_count; ++t) {
+      state[t] = mesh_corner[3 * t] / 3 >= mesh.real_triangle_count ? kHoleFan : kPending;
+    }
+    order.reserve(mesh.real_triangle_count);
+    output_order(opposite, builder.run_starts(), state, [&](uint32_t t) { order.push_back(t); });
   }
   std::vector<uint32_t> output_vertex;
   const uint32_t output_vertices =
@@ -325,17 +328,41 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   std::fill(input_seen.begin(), input_seen.end(), uint8_t(0));
   const int input_bits = index_bits(vertex_count);
   int64_t previous = -1;
-  for (uint32_t input : output_input) {
-    if (!input_seen[input]) {
-      input_seen[input] = 1;
+  // Entries as the decoder meets them: in output order, corners 1, 2, 0 (see the decoder).
+  uint32_t next_new = 0;
+  auto code_triangle = [&](uint32_t t) {
+    const uint32_t* v = &corner_vertex[size_t(t) * 3];
+    for (uint32_t k : {1u, 2u, 0u}) {
+      if (output_vertex[v[k]] != next_new) continue;
+      uint32_t known[2];
+      uint32_t known_count = 0;
+      for (uint32_t j : {1u, 2u, 0u}) {
+        if (j != k && output_vertex[v[j]] < next_new) known[known_count++] = output_input[output_vertex[v[j]]];
+      }
+      const uint32_t input = output_input[next_new++];
+      if (input_seen[input]) {
+        encoder.encode_bit(models.vertex_cut, 1);
+        encoder.encode_direct_bits(input, input_bits);
+        continue;
+      }
       if (cuts > 0) encoder.encode_bit(models.vertex_cut, 0);
-      models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
+      const MapCandidates candidates = map_candidates(previous, known, known_count, input_seen.data(), vertex_count);
+      bool hit = false;
+      for (uint32_t i = 0; i < candidates.count && !hit; ++i) {
+        hit = candidates.value[i] == input;
+        encoder.encode_bit(models.vertex_hit[i], hit ? 1 : 0);
+      }
+      if (!hit) models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
+      input_seen[input] = 1;
       previous = input;
-    } else {
-      encoder.encode_bit(models.vertex_cut, 1);
-      encoder.encode_direct_bits(input, input_bits);
     }
+  };
+  if (mesh.holes > 0) {
+    for (uint32_t t : order) code_triangle(t);
+  } else {
+    for (uint32_t t = 0; t < mesh.triangle_count; ++t) code_triangle(t);
   }
+  if (next_new != output_vertices) return internal("vertex map entries left uncoded");
 
   for (uint32_t i = 0; i < degenerates; ++i) {
     const uint32_t* d = &mesh.degenerate[size_t(i) * 3];

@@ -97,6 +97,7 @@ struct StreamSource {
 Error corrupt(const std::string& what) { return make_error(ErrorCode::corrupt, "connectivity: " + what); }
 
 constexpr uint32_t kUnset = 0xFFFFFFFFu;
+constexpr uint32_t kDummyId = 0xFFFFFFFEu;
 
 }  // namespace
 
@@ -187,75 +188,97 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   uint32_t id_space = 0, vertex_count = 0;
   const std::vector<uint32_t>& corner_vertex = builder.resolve_vertices(id_space, vertex_count);
 
-  // Output order: without hole fans, traversal order as it is.
-  std::vector<uint32_t> order;
+  // Output ids of the vertices, in the id buffer: kNoOutputId until numbered, kDummyId for the
+  // hole dummies (any triangle on one is a hole fan triangle, dropped).
+  std::vector<uint32_t>& output_vertex = builder.id_buffer();
+  std::fill(output_vertex.begin(), output_vertex.end(), kNoOutputId);
   const bool has_hole_fans = !source.dummy_corners.empty();
+  std::vector<uint8_t> state;
+  uint32_t real_triangles = triangles;
   if (has_hole_fans) {
-    std::vector<uint8_t> is_dummy(id_space, 0);
-    for (uint32_t corner : source.dummy_corners) is_dummy[corner_vertex[corner]] = 1;
-    std::vector<uint8_t> is_fan(triangles);
+    for (uint32_t corner : source.dummy_corners) output_vertex[corner_vertex[corner]] = kDummyId;
+    state.resize(triangles);
     for (uint32_t t = 0; t < triangles; ++t) {
       const uint32_t* v = &corner_vertex[size_t(t) * 3];
-      is_fan[t] = is_dummy[v[0]] | is_dummy[v[1]] | is_dummy[v[2]];
+      const bool fan = output_vertex[v[0]] == kDummyId || output_vertex[v[1]] == kDummyId || output_vertex[v[2]] == kDummyId;
+      state[t] = fan ? kHoleFan : kPending;
+      real_triangles -= fan ? 1u : 0u;
     }
-    order.reserve(triangles);
-    output_order(opposite, builder.run_starts(), is_fan, order);
   }
-  const uint32_t real_triangles = has_hole_fans ? uint32_t(order.size()) : triangles;
 
-  // Output triangles (corners 1, 2, 0), vertices numbered by first appearance as they are written.
+  // Output triangles (corners 1, 2, 0), vertices numbered by first appearance as they are written,
+  // and the vertex map entry of each new vertex decoded as it appears.
+  const uint32_t cuts = models.cut_count.decode(decoder);
+  if (decoder.failed() || cuts > vertex_count) return corrupt("bad count of cut vertex copies");
   DecodedConnectivity out;
   out.input_vertex_count = input_vertices;
   out.triangles.resize((size_t(real_triangles) + degenerates) * 3);
-  std::vector<uint32_t> output_vertex(id_space, kNoOutputId);
-  uint32_t output_vertices = 0;
+  out.input_vertex.reserve(vertex_count);
+  std::vector<uint8_t> input_seen(input_vertices, 0);
+  const int input_bits = index_bits(input_vertices);
+  int64_t previous = -1;
+  uint32_t cuts_seen = 0;
+  bool map_ok = true;
+  // The input vertex of a new vertex whose triangle has the input vertices `known` numbered.
+  auto decode_entry = [&](const uint32_t* known, uint32_t known_count) -> uint32_t {
+    if (cuts != 0 && decoder.decode_bit(models.vertex_cut)) {
+      const uint32_t index = decoder.decode_direct_bits(input_bits);
+      if (index >= input_vertices || !input_seen[index] || ++cuts_seen > cuts) map_ok = false;
+      return index < input_vertices ? index : 0;
+    }
+    const MapCandidates candidates = map_candidates(previous, known, known_count, input_seen.data(), input_vertices);
+    int64_t index = -1;
+    for (uint32_t i = 0; i < candidates.count; ++i) {
+      if (decoder.decode_bit(models.vertex_hit[i])) {
+        index = candidates.value[i];
+        break;
+      }
+    }
+    if (index < 0) index = previous + 1 + models.vertex_step.decode(decoder);
+    if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
+      map_ok = false;
+      return 0;
+    }
+    input_seen[size_t(index)] = 1;
+    previous = index;
+    return uint32_t(index);
+  };
   uint32_t* written = out.triangles.data();
   auto write_triangle = [&](uint32_t t) {
     const uint32_t* v = &corner_vertex[size_t(t) * 3];
     for (uint32_t k : {1u, 2u, 0u}) {
       uint32_t& id = output_vertex[v[k]];
-      if (id == kNoOutputId) id = output_vertices++;
+      if (id == kNoOutputId) {
+        uint32_t known[2];
+        uint32_t known_count = 0;
+        for (uint32_t j : {1u, 2u, 0u}) {
+          const uint32_t other = output_vertex[v[j]];
+          if (j != k && other != kNoOutputId) known[known_count++] = out.input_vertex[other];
+        }
+        id = uint32_t(out.input_vertex.size());
+        out.input_vertex.push_back(decode_entry(known, known_count));
+      }
       *written++ = id;
     }
   };
   if (has_hole_fans) {
-    for (uint32_t t : order) write_triangle(t);
+    output_order(opposite, builder.run_starts(), state, write_triangle);
   } else {
-    for (uint32_t t = 0; t < triangles; ++t) write_triangle(t);
+    for (uint32_t t = 0; t < triangles && map_ok; ++t) write_triangle(t);
   }
-
-  // 3. Vertex map, in output order.
-  const uint32_t cuts = models.cut_count.decode(decoder);
-  if (decoder.failed() || cuts > output_vertices) return corrupt("bad count of cut vertex copies");
-  std::vector<uint8_t> input_seen(input_vertices, 0);
-  const int input_bits = index_bits(input_vertices);
-  out.input_vertex.resize(output_vertices);
-  int64_t previous = -1;
-  uint32_t cuts_seen = 0;
-  for (uint32_t v = 0; v < output_vertices; ++v) {
-    if (cuts == 0 || !decoder.decode_bit(models.vertex_cut)) {
-      const int64_t index = previous + 1 + models.vertex_step.decode(decoder);
-      if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
-        return corrupt("vertex map entry " + std::to_string(v) + " is not a new input vertex");
-      }
-      input_seen[size_t(index)] = 1;
-      out.input_vertex[v] = uint32_t(index);
-      previous = index;
-    } else {
-      const uint32_t index = decoder.decode_direct_bits(input_bits);
-      if (index >= input_vertices || !input_seen[index] || ++cuts_seen > cuts) {
-        return corrupt("vertex map entry " + std::to_string(v) + " is not a copy of a seen input vertex");
-      }
-      out.input_vertex[v] = index;
-    }
-    if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
-  }
+  if (!map_ok) return corrupt("vertex map entry " + std::to_string(out.input_vertex.size() - 1) + " is invalid");
+  if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
   if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
+  const uint32_t output_vertices = uint32_t(out.input_vertex.size());
 
   // 4. Degenerate triangles, over the first decoded copy of each input vertex.
-  std::vector<uint32_t> decoded_of_input(input_vertices, kUnset);
-  for (uint32_t d = output_vertices; d-- > 0;) decoded_of_input[out.input_vertex[d]] = d;
+  std::vector<uint32_t> decoded_of_input;
+  if (degenerates > 0) {
+    decoded_of_input.assign(input_vertices, kUnset);
+    for (uint32_t d = output_vertices; d-- > 0;) decoded_of_input[out.input_vertex[d]] = d;
+  }
   auto decoded_of = [&](uint32_t input) {
+    input_seen[input] = 1;
     if (decoded_of_input[input] == kUnset) {
       decoded_of_input[input] = uint32_t(out.input_vertex.size());
       out.input_vertex.push_back(input);
@@ -277,7 +300,7 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
 
   // 5. Isolated vertices: one bit each, then in increasing order at the end of the map.
   uint32_t isolated = 0;
-  for (uint32_t i = 0; i < input_vertices; ++i) isolated += decoded_of_input[i] == kUnset ? 1u : 0u;
+  for (uint32_t i = 0; i < input_vertices; ++i) isolated += input_seen[i] ? 0u : 1u;
   for (uint32_t left = isolated; left > 0;) {
     const int chunk = int(std::min<uint32_t>(left, 32));
     if (decoder.decode_direct_bits(chunk) != uint32_t((uint64_t(1) << chunk) - 1) || decoder.failed()) {
@@ -288,7 +311,7 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   if (isolated > 0) {
     out.input_vertex.reserve(out.input_vertex.size() + isolated);
     for (uint32_t i = 0; i < input_vertices; ++i) {
-      if (decoded_of_input[i] == kUnset) out.input_vertex.push_back(i);
+      if (!input_seen[i]) out.input_vertex.push_back(i);
     }
   }
   if (out.input_vertex.size() > limits.max_vertices) {

@@ -62,6 +62,30 @@ class ClersModel {
   entropy::BitModel models_[25][4];
 };
 
+// Vertex map prediction. Input meshes are usually ordered spatially, so the input index of a new
+// vertex is often the one after the previous new vertex, or after one of the input indices of
+// the triangle's other vertices that are numbered already (`known`). Candidates in that order,
+// without duplicates, indices already used (`seen`) or indices >= `input_count`.
+struct MapCandidates {
+  uint32_t value[3] = {0, 0, 0};
+  uint32_t count = 0;
+};
+
+inline MapCandidates map_candidates(int64_t previous, const uint32_t* known, uint32_t known_count,
+                                    const uint8_t* seen, uint32_t input_count) {
+  MapCandidates out;
+  auto offer = [&](int64_t candidate) {
+    if (candidate < 0 || candidate >= int64_t(input_count) || seen[candidate]) return;
+    for (uint32_t i = 0; i < out.count; ++i) {
+      if (out.value[i] == uint32_t(candidate)) return;
+    }
+    out.value[out.count++] = uint32_t(candidate);
+  };
+  offer(previous + 1);
+  for (uint32_t i = 0; i < known_count; ++i) offer(int64_t(known[i]) + 1);
+  return out;
+}
+
 // All models of one stream, in one place so that encoder and decoder cannot drift apart.
 struct StreamModels {
   ClersModel clers;
@@ -75,7 +99,8 @@ struct StreamModels {
   entropy::UnsignedModel hole_gap;    // C symbols between two dummy vertices
   entropy::UnsignedModel cut_count;   // vertex map entries that copy an input vertex already seen
   entropy::BitModel vertex_cut;       // vertex map entry is a cut copy (coded only when cut_count > 0)
-  entropy::IntegerModel vertex_step;  // first copy: input index minus (previous first copy + 1)
+  entropy::BitModel vertex_hit[3];    // first copy: is candidate i (MapCandidates order)
+  entropy::IntegerModel vertex_step;  // no candidate: input index minus (previous first copy + 1)
 };
 
 }  // namespace coddyac::connectivity

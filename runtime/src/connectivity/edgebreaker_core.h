@@ -64,6 +64,8 @@ class TraversalBuilder {
   // triangle across the edge: next_corner(opposite corner), stored that way because the zip's
   // walk around a vertex steps to exactly that corner. Its triangle is the neighbour triangle.
   const std::vector<int32_t>& glue_table() const { return opposite_; }
+  // The provisional-id buffer (id_space entries), free for other use after resolve_vertices.
+  std::vector<uint32_t>& id_buffer() { return parent_; }
   // First triangle of every run, in order.
   const std::vector<uint32_t>& run_starts() const { return run_starts_; }
   // True once every edge of every triangle is glued.
@@ -228,30 +230,30 @@ class TraversalBuilder {
   std::vector<uint32_t> run_starts_;
 };
 
-// Output order of the traversal's triangles without the hole fans (`is_fan`, one per triangle):
-// traversal order, except that a triangle none of whose neighbours is out yet waits until one is
-// (only triangles entered from a hole's fan ever wait), so that every triangle but a component's
-// first shares an edge with an earlier one. Needs a complete table (TraversalBuilder::glue_table).
-inline void output_order(const std::vector<int32_t>& opposite, const std::vector<uint32_t>& run_starts,
-                         const std::vector<uint8_t>& is_fan, std::vector<uint32_t>& order) {
-  enum : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
-  const uint32_t triangles = uint32_t(is_fan.size());
-  std::vector<uint8_t> state(triangles);
-  for (uint32_t t = 0; t < triangles; ++t) state[t] = is_fan[t] ? kHoleFan : kPending;
-  order.clear();
+// Output order of the traversal's triangles without the hole fans: traversal order, except that a
+// triangle none of whose neighbours is out yet waits until one is (only triangles entered from a
+// hole's fan ever wait), so that every triangle but a component's first shares an edge with an
+// earlier one. `state` has one entry per triangle, kHoleFan for fan triangles and kPending for
+// the others on entry (it is scratch afterwards); `emit(t)` is called for each triangle out, in
+// order. Needs a complete table (TraversalBuilder::glue_table).
+enum OutputState : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
+template <class Emit>
+void output_order(const std::vector<int32_t>& glued, const std::vector<uint32_t>& run_starts,
+                  std::vector<uint8_t>& state, Emit&& emit) {
+  const uint32_t triangles = uint32_t(state.size());
   std::vector<uint32_t> release;
   auto put_out = [&](uint32_t t) {
     state[t] = kOut;
-    order.push_back(t);
+    emit(t);
     release.push_back(t);
     while (!release.empty()) {
       const uint32_t x = release.back();
       release.pop_back();
       for (uint32_t k = 0; k < 3; ++k) {
-        const uint32_t u = uint32_t(opposite[3 * x + k]) / 3;
+        const uint32_t u = uint32_t(glued[3 * x + k]) / 3;
         if (state[u] == kWaiting) {
           state[u] = kOut;
-          order.push_back(u);
+          emit(u);
           release.push_back(u);
         }
       }
@@ -264,7 +266,7 @@ inline void output_order(const std::vector<int32_t>& opposite, const std::vector
     for (uint32_t t = begin; t < end; ++t) {
       if (state[t] != kPending) continue;
       bool ready = !started;
-      for (uint32_t k = 0; k < 3 && !ready; ++k) ready = state[uint32_t(opposite[3 * t + k]) / 3] == kOut;
+      for (uint32_t k = 0; k < 3 && !ready; ++k) ready = state[uint32_t(glued[3 * t + k]) / 3] == kOut;
       if (ready) {
         put_out(t);
         started = true;
@@ -281,8 +283,8 @@ inline void output_order(const std::vector<int32_t>& opposite, const std::vector
 // Output numbering: vertices in order of first appearance in the output triangles, each written
 // as its corners 1, 2, 0 (the tip last). `output_vertex` (indexed by the values of
 // TraversalBuilder::resolve_vertices, below `id_space`) gets the output id, kNoOutputId for ids
-// of no vertex in an output triangle (dummies, merged ids); returns the count. When
-// `order` is null, the output is every triangle in traversal order.
+// of no vertex in an output triangle (dummies, merged ids); returns the count. When `order` is
+// null, the output is every triangle in traversal order.
 constexpr uint32_t kNoOutputId = 0xFFFFFFFFu;
 inline uint32_t number_output_vertices(const std::vector<uint32_t>& corner_vertex, uint32_t id_space,
                                        const std::vector<uint32_t>* order, std::vector<uint32_t>& output_vertex) {
