@@ -5,9 +5,7 @@
 #include "asset/container.h"
 #include "asset/mapped_file.h"
 
-#ifndef CODDYAC_ASSET_NO_GEOMETRY_DECODER
 #include "geometry/geometry_decoder.h"
-#endif
 
 #include <algorithm>
 #include <map>
@@ -190,12 +188,14 @@ Result<Topology> Asset::decode_topology() const {
   // Cutting non-manifold input can add vertices, at most three per triangle.
   connectivity_limits.max_vertices = uint32_t(std::min<uint64_t>(uint64_t(impl.limits.max_vertices) * 4, 1u << 31));
   connectivity_limits.max_triangles = impl.limits.max_triangles;
-#ifdef CODDYAC_ASSET_NO_CONNECTIVITY_DECODER
-  (void)connectivity_limits;
-  Result<DecodedConnectivity> connectivity = make_error(ErrorCode::unsupported, "built without the connectivity decoder");
-#else
-  auto connectivity = decode_connectivity(impl.chunk(impl.topology), connectivity_limits);
-#endif
+  // The stream's own counts must agree with MESH before anything is decoded (and allocated).
+  const std::span<const uint8_t> topology_bytes = impl.chunk(impl.topology);
+  auto header = read_connectivity_header(topology_bytes, connectivity_limits);
+  if (!header) return make_error(header.error().code, "TOPO: " + header.error().message);
+  if (header->input_vertex_count != counts.vertex_count || header->max_triangle_count() < counts.triangle_count) {
+    return corrupt("TOPO: vertex or triangle count differs from MESH");
+  }
+  auto connectivity = decode_connectivity(topology_bytes, connectivity_limits);
   if (!connectivity) return make_error(connectivity.error().code, "TOPO: " + connectivity.error().message);
   topology.connectivity = std::move(connectivity.value());
   const DecodedConnectivity& c = topology.connectivity;
@@ -261,9 +261,6 @@ Result<DecodedSegment> Asset::decode_segment(uint32_t segment, const Topology& t
       topology.connectivity.input_vertex_count != impl.counts.vertex_count) {
     return make_error(ErrorCode::invalid_argument, "topology is not this asset's");
   }
-#ifdef CODDYAC_ASSET_NO_GEOMETRY_DECODER
-  return make_error(ErrorCode::unsupported, "built without the geometry decoder");
-#else
   const SegmentInfo& info = impl.segments[segment];
   GeometryLimits limits;
   limits.max_frames = impl.limits.max_frames_per_segment;
@@ -282,7 +279,6 @@ Result<DecodedSegment> Asset::decode_segment(uint32_t segment, const Topology& t
     return make_error(ErrorCode::internal, what + "geometry decoder returned arrays of the wrong size");
   }
   return decoded;
-#endif
 }
 
 Result<void> reconstruct_vertex_positions(const DecodedSegment& segment, uint32_t frame, std::span<float> positions) {
