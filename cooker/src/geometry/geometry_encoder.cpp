@@ -116,10 +116,11 @@ Result<GeometryEncodeResult> encode_geometry(const SegmentFrames& frames, const 
   if (!plan) return plan.error();
   const TrajectoryPca pca = compute_trajectory_pca(frames, basis_count, options.threads);
   const uint32_t K = std::min(basis_count, pca.component_count());
-  auto basis = quantize_basis(pca, K, params.basis_step);
-  if (!basis) return basis.error();
   auto coefficients = quantize_coefficients(pca, K, params.coefficient_step, *plan);
   if (!coefficients) return coefficients.error();
+  const std::vector<double> energy = coefficient_energies(*coefficients, pca.vertex_count);
+  auto basis = quantize_basis(pca, K, params.basis_step, kCoefficientLambda, &energy);
+  if (!basis) return basis.error();
   std::vector<uint8_t> bytes = write_segment(pca, *basis, *coefficients, *plan);
   GeometryParams used = params;
   used.basis_count = K;

@@ -71,10 +71,12 @@ class Search {
   };
   // The real quantization (rate-distortion optimised coefficients) and its error estimate.
   std::optional<Quantized> quantized(uint32_t K, double coefficient_step, double basis_step) const {
-    auto basis = quantize_basis(pca_, K, basis_step);
-    if (!basis) return std::nullopt;
-    auto coefficients = quantize_coefficients(pca_, basis->basis_count, coefficient_step, plan_);
+    K = std::min(K, pca_.component_count());
+    auto coefficients = quantize_coefficients(pca_, K, coefficient_step, plan_);
     if (!coefficients) return std::nullopt;
+    const std::vector<double> energy = coefficient_energies(*coefficients, pca_.vertex_count);
+    auto basis = quantize_basis(pca_, K, basis_step, kCoefficientLambda, &energy);
+    if (!basis) return std::nullopt;
     Quantized out{std::move(*basis), std::move(*coefficients), 0.0};
     out.error = basis_side_error(out.basis);
     for (double t : coefficient_error_terms(pca_, out.coefficients)) out.error += t;
@@ -134,11 +136,9 @@ class Search {
   }
 
   Result<std::vector<uint8_t>> encode(uint32_t K, double coefficient_step, double basis_step) const {
-    auto basis = quantize_basis(pca_, K, basis_step);
-    if (!basis) return basis.error();
-    auto coefficients = quantize_coefficients(pca_, K, coefficient_step, plan_);
-    if (!coefficients) return coefficients.error();
-    return write_segment(pca_, *basis, *coefficients, plan_);
+    auto q = quantized(K, coefficient_step, basis_step);
+    if (!q) return make_error(ErrorCode::invalid_argument, "geometry: steps too small for the coder's value range");
+    return write_segment(pca_, q->basis, q->coefficients, plan_);
   }
 
  private:

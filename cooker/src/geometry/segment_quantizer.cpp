@@ -45,10 +45,13 @@ double temporal_cost(const int32_t* values, size_t count, TemporalPredictor pred
 }
 
 TemporalPredictor choose_temporal_predictor(const int32_t* values, size_t count) {
-  return temporal_cost(values, count, TemporalPredictor::linear) <
-                 temporal_cost(values, count, TemporalPredictor::previous)
-             ? TemporalPredictor::linear
-             : TemporalPredictor::previous;
+  TemporalPredictor best = TemporalPredictor::previous;
+  double best_cost = temporal_cost(values, count, best);
+  for (uint32_t p = 1; p < geometry::kTemporalPredictors; ++p) {
+    const double cost = temporal_cost(values, count, TemporalPredictor(p));
+    if (cost < best_cost) best = TemporalPredictor(p), best_cost = cost;
+  }
+  return best;
 }
 
 void put_f32(std::vector<uint8_t>& out, size_t at, float value) {
@@ -104,12 +107,29 @@ bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q,
 
 }  // namespace
 
+std::vector<double> coefficient_energies(const QuantizedCoefficients& coefficients, uint32_t vertex_count) {
+  const uint32_t K = coefficients.basis_count;
+  std::vector<double> energy(K, 0.0);
+  for (uint32_t i = 0; i < vertex_count; ++i)
+    for (uint32_t k = 0; k < K; ++k) {
+      const double c = double(geometry::dequantize(coefficients.values[size_t(i) * K + k], coefficients.step));
+      energy[k] += c * c;
+    }
+  return energy;
+}
+
 Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
-                                      double lambda) {
+                                      double lambda, const std::vector<double>* coefficient_energy) {
   const size_t values = size_t(pca.frame_count) * 3;
   const uint32_t K = std::min(basis_count, pca.component_count());
   QuantizedBasis out;
   out.basis_count = K;
+  if (coefficient_energy && coefficient_energy->size() >= K) {
+    out.coefficient_energy.assign(coefficient_energy->begin(), coefficient_energy->begin() + K);
+  } else {
+    out.coefficient_energy.resize(K);
+    for (uint32_t k = 0; k < K; ++k) out.coefficient_energy[k] = pca.energy[k] / double(pca.frame_count);
+  }
   out.mean_step = float(basis_step * pca.diagonal);
   if (!usable_step(out.mean_step)) return make_error(ErrorCode::invalid_argument, "geometry: basis step not positive");
   std::vector<double> x(values);
@@ -124,7 +144,7 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
   out.basis_steps.assign(K, {});
   out.basis.assign(values * K, {});
   for (uint32_t k = 0; k < K; ++k) {
-    const double rms = std::sqrt(pca.energy[k] / (double(pca.vertex_count) * double(pca.frame_count)));
+    const double rms = std::sqrt(out.coefficient_energy[k] / double(pca.vertex_count));
     double step = rms > 0.0 ? basis_step * pca.diagonal / rms : kMaxBasisStep;
     out.basis_steps[k] = float(std::min(step, kMaxBasisStep));
     if (!usable_step(out.basis_steps[k])) return step_too_small("basis");
@@ -219,9 +239,9 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     int32_t* row = q + size_t(entry.row) * K;
     const double* x = &target[size_t(entry.row) * K];
     uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
-    uint32_t previous = 0;
+    geometry::RowActivity own;
     for (uint32_t k = 0; k < K; ++k) {
-      const int context = neighbourhood.context(k, previous);
+      const int context = neighbourhood.context(k, own);
       const int64_t prediction = geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, out.weights[k]);
       const double low = std::floor(x[k]);
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
@@ -233,7 +253,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       update_residual_model(context_models[k], context, residual, shift);
       row[k] = int32_t(prediction + residual);
       row_magnitude[k] = geometry::context_magnitude(residual, shift);
-      previous = row_magnitude[k];
+      own.add(row_magnitude[k]);
     }
   }
   return out;
@@ -245,10 +265,9 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   const uint32_t K = basis.basis_count;
   const size_t values = size_t(pca.frame_count) * 3;
   entropy::RangeEncoder encoder;
-  entropy::BitModel predictor_model;
-  geometry::encode_temporal_vector(encoder, predictor_model, basis.mean, basis.predictors[0], basis.shifts[0]);
+  geometry::encode_temporal_vector(encoder, basis.mean, basis.predictors[0], basis.shifts[0]);
   for (uint32_t k = 0; k < K; ++k)
-    geometry::encode_temporal_vector(encoder, predictor_model,
+    geometry::encode_temporal_vector(encoder,
                                      std::span<const int32_t>(&basis.basis[size_t(k) * values], values),
                                      basis.predictors[k + 1], basis.shifts[k + 1]);
   if (K > 0) {
@@ -262,14 +281,14 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
                                                           geometry::reference_count(entry.kind));
       const int32_t* row = q + size_t(entry.row) * K;
       uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
-      uint32_t previous = 0;
+      geometry::RowActivity own;
       for (uint32_t k = 0; k < K; ++k) {
         const int32_t residual =
             int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]));
-        geometry::code_residual(sink, context_models[k], neighbourhood.context(k, previous), residual,
+        geometry::code_residual(sink, context_models[k], neighbourhood.context(k, own), residual,
                                 coefficients.shifts[k]);
         row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
-        previous = row_magnitude[k];
+        own.add(row_magnitude[k]);
       }
     }
   }
@@ -328,7 +347,7 @@ ErrorTerms basis_error_terms(const TrajectoryPca& pca, const QuantizedBasis& bas
                  double(geometry::dequantize(basis.basis[k * values + j], basis.basis_steps[k]));
       sum += d * d;
     }
-    terms.basis[k] = sum * pca.energy[k] / double(pca.frame_count);  // |C_k|^2 = energy / F
+    terms.basis[k] = sum * basis.coefficient_energy[k];
   }
   return terms;
 }

@@ -32,6 +32,7 @@ struct QuantizedBasis {
   std::vector<int32_t> basis;                      // K x 3F
   std::vector<geometry::TemporalPredictor> predictors;  // K + 1: mean first
   std::vector<uint8_t> shifts;                          // K + 1: residual shifts, mean first
+  std::vector<double> coefficient_energy;               // K: |C_k|^2 the steps were set for
 };
 
 // Coefficients, quantized (depends on K, D and the prediction plan).
@@ -54,8 +55,13 @@ inline constexpr double kCoefficientLambda = 10.0;
 
 // Fails (invalid_argument) when a step is so small that values leave the coder's range.
 // The mean and basis values get the same rate-distortion choice as the coefficients (along time).
+// A basis error moves vertices in proportion to the coefficients that multiply it: with
+// `coefficient_energy` (|C_k|^2 of the quantized coefficients, coefficient_energies) the steps
+// follow what the decoder will really multiply (the rate-distortion quantizer zeroes many small
+// coefficients), else the PCA's energies.
 Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
-                                      double lambda = kCoefficientLambda);
+                                      double lambda = kCoefficientLambda,
+                                      const std::vector<double>* coefficient_energy = nullptr);
 // Closed loop in coding order: every prediction uses the values already chosen, exactly what the
 // decoder will have, so the error of each value is below one step (half a step with lambda 0).
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
@@ -70,6 +76,9 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
 // The segment exactly as decode_geometry returns it for these values.
 DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
                                    const QuantizedCoefficients& coefficients);
+
+// Sum over rows of the dequantized coefficient squared, per k.
+std::vector<double> coefficient_energies(const QuantizedCoefficients& coefficients, uint32_t vertex_count);
 
 // Squared reconstruction error estimated from the quantization errors, without reconstructing:
 // tail energy + V |dm|^2 + F sum_k |dC_k|^2 + sum_k |C_k|^2 |dB_k|^2 (cross terms of independent

@@ -46,9 +46,9 @@ void decode_coefficients(entropy::RangeDecoder& decoder, const geometry::VertexP
     geometry::predict_row(entry, more_refs, q, K, weights, predictions.data());
     int32_t* row = q + size_t(entry.row) * K;
     uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
-    uint32_t previous = 0;
+    geometry::RowActivity own;
     for (uint32_t k = 0; k < K; ++k) {
-      const int context = geometry::activity_context(sums[k], neighbours, previous);
+      const int context = own.context(sums[k], neighbours);
       const int32_t residual = geometry::decode_residual(decoder, context_models[k], context, shifts[k]);
       int64_t value = predictions[k] + residual;
       if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
@@ -57,7 +57,7 @@ void decode_coefficients(entropy::RangeDecoder& decoder, const geometry::VertexP
       }
       row[k] = int32_t(value);
       row_magnitude[k] = geometry::context_magnitude(residual, shifts[k]);
-      previous = row_magnitude[k];
+      own.add(row_magnitude[k]);
     }
     if (decoder.failed()) break;
   }
@@ -161,7 +161,6 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   }
 
   entropy::RangeDecoder decoder(payload);
-  entropy::BitModel predictor_model;
   std::vector<uint8_t> magnitudes;  // context scratch: per value, then per row and k
   try {
     magnitudes.assign(std::max(values, size_t(V) * K), 0);
@@ -170,12 +169,12 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   }
   {
     std::span<int32_t> q(quantized.data(), values);
-    geometry::decode_temporal_vector(decoder, predictor_model, q, magnitudes.data());
+    geometry::decode_temporal_vector(decoder, q, magnitudes.data());
     for (size_t i = 0; i < values; ++i) segment.mean[i] = geometry::dequantize(q[i], mean_step);
   }
   for (uint32_t k = 0; k < K && !decoder.failed(); ++k) {
     std::span<int32_t> q(quantized.data(), values);
-    geometry::decode_temporal_vector(decoder, predictor_model, q, magnitudes.data());
+    geometry::decode_temporal_vector(decoder, q, magnitudes.data());
     const float step = read_f32(&bytes[kFixedHeaderBytes + 4 * k]);
     float* out = &segment.basis[size_t(k) * values];
     for (size_t i = 0; i < values; ++i) out[i] = geometry::dequantize(q[i], step);

@@ -12,7 +12,7 @@
 //  28 + 4K: K x u8 coding[k]    (parallelogram weight of coefficient k in bits 0-2, <= 4, see
 //                                 vertex_prediction.h; its residual shift in bits 3-7, <= 24)
 //  28 + 5K: one range coded payload:
-//     mean:  temporal predictor bit, 5-bit shift, then 3F residuals (residual_coding.h, one model)
+//     mean:  temporal predictor (2 bits), 5-bit shift, then 3F residuals (residual_coding.h, one model)
 //     basis: for each k the same (one model per k)
 //     coefficients: rows in VertexPredictionPlan order, K residuals per row (residual_coding.h),
 //        the model chosen by (prediction context, k), its context by the neighbourhood activity
@@ -32,7 +32,8 @@ inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
 inline constexpr uint8_t kVersion = 2;
 inline constexpr size_t kFixedHeaderBytes = 28;
 inline constexpr size_t header_bytes(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
-// Quantized values stay within +-2^28, so every prediction (at most three terms) fits in int32.
+// Quantized values stay within +-2^28. Coefficient predictions (at most three terms) stay within
+// +-3 * 2^28, temporal ones are clamped to +-2^28: residuals stay below 2^30 in magnitude.
 inline constexpr int32_t kMaxQuantized = 1 << 28;
 // A binary decision costs at least ~0.00106 bits (the models never go beyond probability
 // 1 - 48/65536): at most ~7570 decisions per byte of payload. Every value takes at least 1. The decoder refuses counts the
@@ -41,12 +42,22 @@ inline constexpr uint64_t kMaxDecisionsPerByte = 7600;
 
 
 // Temporal predictors of a trajectory-like vector (3F values, axes interleaved).
-enum class TemporalPredictor : uint8_t { previous = 0, linear = 1 };
+enum class TemporalPredictor : uint8_t {
+  previous = 0,   // the same axis one frame earlier
+  linear = 1,     // extrapolation from the two previous frames
+  quadratic = 2,  // from the three previous frames (smooth, slowly varying vectors)
+  none = 3,       // no prediction (noise-like vectors)
+};
+inline constexpr uint32_t kTemporalPredictors = 4;
 
 inline int64_t predict_in_time(const int32_t* values, size_t index, TemporalPredictor predictor) {
-  if (index < 3) return 0;
-  if (predictor == TemporalPredictor::linear && index >= 6) return 2 * int64_t(values[index - 3]) - values[index - 6];
-  return values[index - 3];
+  if (index < 3 || predictor == TemporalPredictor::none) return 0;
+  const int64_t p1 = values[index - 3];
+  if (index < 6 || predictor == TemporalPredictor::previous) return p1;
+  const int64_t p2 = values[index - 6];
+  const int64_t p = (index < 9 || predictor == TemporalPredictor::linear) ? 2 * p1 - p2
+                                                                           : 3 * (p1 - p2) + values[index - 9];
+  return p > kMaxQuantized ? kMaxQuantized : p < -kMaxQuantized ? -kMaxQuantized : p;
 }
 
 inline float dequantize(int32_t q, float step) { return float(q) * step; }
@@ -58,7 +69,7 @@ inline uint32_t read_u32(const uint8_t* in) {
   return uint32_t(in[0]) | (uint32_t(in[1]) << 8) | (uint32_t(in[2]) << 16) | (uint32_t(in[3]) << 24);
 }
 
-// Temporal vectors carry their residual shift in kShiftBits direct bits after the predictor bit.
+// Temporal vectors start with their predictor (2 direct bits) and residual shift (kShiftBits).
 inline constexpr int kShiftBits = 5;
 
 // Residual context of value i of a temporal vector: the residual magnitudes of the same axis one
@@ -67,13 +78,12 @@ inline int temporal_context(const uint8_t* magnitudes, size_t i);
 
 // Codes one temporal vector: the predictor bit, the shift, then the residuals (one fresh model).
 // `values` within kMaxQuantized, shift <= kMaxShift.
-void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& predictor_model,
-                            std::span<const int32_t> values, TemporalPredictor predictor, int shift);
+void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int32_t> values,
+                            TemporalPredictor predictor, int shift);
 
 // Decodes one temporal vector into `values`; `magnitudes` is scratch of values.size() bytes.
 // Marks the decoder corrupt on values beyond kMaxQuantized or a shift beyond kMaxShift.
-void decode_temporal_vector(entropy::RangeDecoder& decoder, entropy::BitModel& predictor_model,
-                            std::span<int32_t> values, uint8_t* magnitudes);
+void decode_temporal_vector(entropy::RangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes);
 
 inline int temporal_context(const uint8_t* magnitudes, size_t i) {
   const uint32_t earlier = i >= 3 ? magnitudes[i - 3] : 0;

@@ -34,15 +34,30 @@ struct ResidualModel {
 
 // Context from the magnitudes (saturated at 255) of the residuals already coded nearby: the same
 // coefficient of the predicting vertices (`neighbour_sum` over `neighbours` of them) and the
-// previous coefficient of this vertex (`previous`, 0 for the first).
-inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_t previous) {
-  uint32_t s = neighbours ? (2 * neighbour_sum) / neighbours + previous : 2 * previous + 2;
+// earlier coefficients of this vertex (`own`, see RowActivity).
+inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_t own) {
+  uint32_t s = neighbours ? (2 * neighbour_sum) / neighbours + own : 2 * own + 2;
   if (s == 0) return 0;
   if (s <= 2) return 1;
   if (s <= 5) return 2;
   if (s <= 12) return 3;
   return 4;
 }
+
+// The part of a coefficient's context that comes from the row itself: the mean of the previous
+// coefficient's residual magnitude and of all earlier ones of the row (measured: ~1% smaller
+// than the previous one alone; finer buckets than activity_context's five lose to dilution).
+struct RowActivity {
+  uint32_t previous = 0, sum = 0, count = 0;
+  int context(uint32_t neighbour_sum, uint32_t neighbours) const {
+    return activity_context(neighbour_sum, neighbours, (previous + (count ? sum / count : 0) + 1) / 2);
+  }
+  void add(uint8_t magnitude) {
+    previous = magnitude;
+    sum += magnitude;
+    ++count;
+  }
+};
 
 // The residual magnitudes of a row's predicting rows, for activity_context.
 struct ResidualNeighbourhood {
@@ -58,10 +73,10 @@ struct ResidualNeighbourhood {
     for (uint32_t i = 0; i < count; ++i)
       for (uint32_t k = 0; k < K; ++k) out[k] += rows[i][k];
   }
-  int context(uint32_t k, uint32_t previous) const {
+  int context(uint32_t k, const RowActivity& own) const {
     uint32_t sum = 0;
     for (uint32_t i = 0; i < count; ++i) sum += rows[i][k];
-    return activity_context(sum, count, previous);
+    return own.context(sum, count);
   }
 };
 

@@ -260,8 +260,8 @@ void reconstruct_frames(const DecodedSegment& segment, uint32_t first, uint32_t 
                         uint32_t basis_limit) {
   const size_t frame_floats = size_t(segment.vertex_count) * 3;
   if (uint64_t(first) + count > segment.frame_count || positions.size() < frame_floats * count) return;
-  const uint32_t used = std::min(basis_limit, segment.basis_count);
 #ifdef CODDYAC_RECONSTRUCT_AVX512
+  const uint32_t used = std::min(basis_limit, segment.basis_count);
   if (used > 0 && count > 1 && reconstruct_frames_avx512(segment, first, count, used, positions.data())) return;
 #endif
   for (uint32_t f = 0; f < count; ++f)

@@ -5,9 +5,9 @@
 
 namespace coddyac::geometry {
 
-void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& predictor_model,
-                            std::span<const int32_t> values, TemporalPredictor predictor, int shift) {
-  encoder.encode_bit(predictor_model, predictor == TemporalPredictor::linear ? 1 : 0);
+void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int32_t> values,
+                            TemporalPredictor predictor, int shift) {
+  encoder.encode_direct_bits(uint32_t(predictor), 2);
   encoder.encode_direct_bits(uint32_t(shift), kShiftBits);
   ResidualModel model;
   EncoderSink sink{encoder};
@@ -23,10 +23,8 @@ void encode_temporal_vector(entropy::RangeEncoder& encoder, entropy::BitModel& p
 #if defined(__GNUC__)
 __attribute__((flatten))
 #endif
-void decode_temporal_vector(entropy::RangeDecoder& decoder, entropy::BitModel& predictor_model,
-                            std::span<int32_t> values, uint8_t* magnitudes) {
-  TemporalPredictor predictor =
-      decoder.decode_bit(predictor_model) ? TemporalPredictor::linear : TemporalPredictor::previous;
+void decode_temporal_vector(entropy::RangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes) {
+  const TemporalPredictor predictor = TemporalPredictor(decoder.decode_direct_bits(2));
   const int shift = int(decoder.decode_direct_bits(kShiftBits));
   if (shift > kMaxShift) {
     decoder.mark_corrupt();
