@@ -11,7 +11,8 @@ target_compile_definitions(coddyac_test_support INTERFACE
   CODDYAC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(coddyac_test_support INTERFACE GTest::gtest GTest::gtest_main coddyac_runtime_internal)
 
-# coddyac_add_test(name SOURCES ... DEPS ... [LABELS ...]): a GoogleTest executable in ctest.
+# coddyac_add_test(name SOURCES ... DEPS ... [LABELS label]): a GoogleTest executable in ctest.
+# One label per executable: gtest_discover_tests cannot pass a list-valued property through.
 function(coddyac_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})

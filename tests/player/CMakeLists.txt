@@ -9,7 +9,7 @@ set(_player_dir "${PROJECT_SOURCE_DIR}/samples/player")
 coddyac_add_test(player_test
   SOURCES player_test.cpp image_compare.cpp ${_player_dir}/image_codec.cpp ${_player_dir}/script.cpp
   DEPS coddyac_runtime_internal
-  LABELS player gpu
+  LABELS player
   TIMEOUT 300)
 target_include_directories(player_test PRIVATE ${_player_dir} ${PROJECT_SOURCE_DIR}/runtime/include)
 add_dependencies(player_test coddyac-player)
