@@ -347,12 +347,15 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
       }
       if (cuts > 0) encoder.encode_bit(models.vertex_cut, 0);
       const MapCandidates candidates = map_candidates(previous, known, known_count, input_seen.data(), vertex_count);
-      bool hit = false;
-      for (uint32_t i = 0; i < candidates.count && !hit; ++i) {
-        hit = candidates.value[i] == input;
-        encoder.encode_bit(models.vertex_hit[i], hit ? 1 : 0);
+      uint32_t which = candidates.count;
+      for (uint32_t i = 0; i < candidates.count; ++i) which = candidates.value[i] == input ? i : which;
+      if (candidates.count > 0) encoder.encode_bit(models.vertex_hit[candidates.count], which < candidates.count);
+      if (which < candidates.count) {
+        if (candidates.count > 1) encoder.encode_bit(models.vertex_which[0], which == 0);
+        if (candidates.count > 2 && which > 0) encoder.encode_bit(models.vertex_which[1], which == 1);
+      } else {
+        models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
       }
-      if (!hit) models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
       input_seen[input] = 1;
       previous = input;
     }

@@ -227,14 +227,16 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
       return index < input_vertices ? index : 0;
     }
     const MapCandidates candidates = map_candidates(previous, known, known_count, input_seen.data(), input_vertices);
-    int64_t index = -1;
-    for (uint32_t i = 0; i < candidates.count; ++i) {
-      if (decoder.decode_bit(models.vertex_hit[i])) {
-        index = candidates.value[i];
-        break;
+    int64_t index;
+    if (candidates.count > 0 && decoder.decode_bit(models.vertex_hit[candidates.count])) {
+      uint32_t which = 0;
+      if (candidates.count > 1 && !decoder.decode_bit(models.vertex_which[0])) {
+        which = candidates.count == 2 || decoder.decode_bit(models.vertex_which[1]) ? 1 : 2;
       }
+      index = candidates.value[which];
+    } else {
+      index = previous + 1 + models.vertex_step.decode(decoder);
     }
-    if (index < 0) index = previous + 1 + models.vertex_step.decode(decoder);
     if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
       map_ok = false;
       return 0;

@@ -65,7 +65,8 @@ class ClersModel {
 // Vertex map prediction. Input meshes are usually ordered spatially, so the input index of a new
 // vertex is often the one after the previous new vertex, or after one of the input indices of
 // the triangle's other vertices that are numbered already (`known`). Candidates in that order,
-// without duplicates, indices already used (`seen`) or indices >= `input_count`.
+// without duplicates, indices already used (`seen`) or indices >= `input_count`. Coded as a bit
+// "one of them" (context: how many), then which (one bit for the first, one for the second of 3).
 struct MapCandidates {
   uint32_t value[3] = {0, 0, 0};
   uint32_t count = 0;
@@ -86,6 +87,58 @@ inline MapCandidates map_candidates(int64_t previous, const uint32_t* known, uin
   return out;
 }
 
+// Signed residuals of the vertex map: magnitude class (bit width) in a 5-level bit tree (classes
+// 0..31 suffice: the residual of an index below 2^31 is below 2^31 in magnitude), sign per class,
+// two mantissa bits below the leading one adaptive per class, the rest direct. Like
+// entropy::IntegerModel, with one binary decision less per value. (An adaptive Golomb-Rice code
+// decodes about 10 % faster but costs 1 to 2 bits per vertex more on meshes whose order jumps
+// between rows, where the class model learns the typical jump.)
+class ResidualModel {
+ public:
+  static constexpr int kModelledBits = 2;
+
+  // |value| < 2^31.
+  void encode(entropy::RangeEncoder& encoder, int32_t value) {
+    const uint32_t magnitude = value < 0 ? uint32_t(-int64_t(value)) : uint32_t(value);
+    const int magnitude_class = int(std::bit_width(magnitude));
+    class_.encode(encoder, uint32_t(magnitude_class));
+    if (magnitude_class == 0) return;
+    encoder.encode_bit(sign_[magnitude_class], value < 0 ? 1 : 0);
+    const int below = magnitude_class - 1;
+    const int modelled = below < kModelledBits ? below : kModelledBits;
+    uint32_t node = 1;
+    for (int i = 0; i < modelled; ++i) {
+      const int bit = int((magnitude >> (below - 1 - i)) & 1u);
+      encoder.encode_bit(mantissa_[magnitude_class][node], bit);
+      node = (node << 1) | uint32_t(bit);
+    }
+    if (below > modelled) encoder.encode_direct_bits(magnitude & ((1u << (below - modelled)) - 1u), below - modelled);
+  }
+
+  // Always in [-(2^31 - 1), 2^31 - 1].
+  int32_t decode(entropy::RangeDecoder& decoder) {
+    const int magnitude_class = int(class_.decode(decoder));
+    if (magnitude_class == 0) return 0;
+    const int negative = decoder.decode_bit(sign_[magnitude_class]);
+    const int below = magnitude_class - 1;
+    const int modelled = below < kModelledBits ? below : kModelledBits;
+    uint32_t magnitude = 1;
+    uint32_t node = 1;
+    for (int i = 0; i < modelled; ++i) {
+      const uint32_t bit = uint32_t(decoder.decode_bit(mantissa_[magnitude_class][node]));
+      node = (node << 1) | bit;
+      magnitude = (magnitude << 1) | bit;
+    }
+    if (below > modelled) magnitude = (magnitude << (below - modelled)) | decoder.decode_direct_bits(below - modelled);
+    return negative ? -int32_t(magnitude) : int32_t(magnitude);
+  }
+
+ private:
+  entropy::BitTreeModel<5> class_;
+  entropy::BitModel sign_[32];
+  entropy::BitModel mantissa_[32][1u << kModelledBits];
+};
+
 // All models of one stream, in one place so that encoder and decoder cannot drift apart.
 struct StreamModels {
   ClersModel clers;
@@ -99,8 +152,9 @@ struct StreamModels {
   entropy::UnsignedModel hole_gap;    // C symbols between two dummy vertices
   entropy::UnsignedModel cut_count;   // vertex map entries that copy an input vertex already seen
   entropy::BitModel vertex_cut;       // vertex map entry is a cut copy (coded only when cut_count > 0)
-  entropy::BitModel vertex_hit[3];    // first copy: is candidate i (MapCandidates order)
-  entropy::IntegerModel vertex_step;  // no candidate: input index minus (previous first copy + 1)
+  entropy::BitModel vertex_hit[4];    // first copy: [count - 1] one of the `count` candidates?
+  entropy::BitModel vertex_which[3];  // ... [0] the first? [1] (of 3) the second?
+  ResidualModel vertex_step;          // no candidate: input index minus (previous first copy + 1)
 };
 
 }  // namespace coddyac::connectivity

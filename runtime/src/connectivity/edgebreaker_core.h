@@ -242,9 +242,11 @@ void output_order(const std::vector<int32_t>& glued, const std::vector<uint32_t>
                   std::vector<uint8_t>& state, Emit&& emit) {
   const uint32_t triangles = uint32_t(state.size());
   std::vector<uint32_t> release;
+  uint32_t waiting = 0;  // triangles in kWaiting: while none, nothing is released
   auto put_out = [&](uint32_t t) {
     state[t] = kOut;
     emit(t);
+    if (waiting == 0) return;
     release.push_back(t);
     while (!release.empty()) {
       const uint32_t x = release.back();
@@ -253,6 +255,7 @@ void output_order(const std::vector<int32_t>& glued, const std::vector<uint32_t>
         const uint32_t u = uint32_t(glued[3 * x + k]) / 3;
         if (state[u] == kWaiting) {
           state[u] = kOut;
+          --waiting;
           emit(u);
           release.push_back(u);
         }
@@ -272,10 +275,14 @@ void output_order(const std::vector<int32_t>& glued, const std::vector<uint32_t>
         started = true;
       } else {
         state[t] = kWaiting;
+        ++waiting;
       }
     }
-    for (uint32_t t = begin; t < end; ++t) {
-      if (state[t] == kWaiting) put_out(t);
+    for (uint32_t t = begin; t < end && waiting > 0; ++t) {
+      if (state[t] == kWaiting) {
+        --waiting;
+        put_out(t);
+      }
     }
   }
 }
