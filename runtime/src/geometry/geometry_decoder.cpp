@@ -31,7 +31,7 @@ bool valid_step(float step) { return std::isfinite(step) && step > 0.0f; }
 #if defined(__GNUC__)
 __attribute__((flatten))
 #endif
-void decode_coefficients(entropy::RangeDecoder& decoder, const geometry::VertexPredictionPlan& plan, uint32_t K,
+void decode_coefficients(geometry::FastRangeDecoder& decoder, const geometry::VertexPredictionPlan& plan, uint32_t K,
                          geometry::ResidualModel* models, const uint8_t* weights, const uint8_t* shifts, int32_t* q,
                          uint8_t* magnitudes) {
   const uint32_t* more_refs = plan.more_refs.data();
@@ -160,7 +160,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
     return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the decoded segment");
   }
 
-  entropy::RangeDecoder decoder(payload);
+  geometry::FastRangeDecoder decoder(payload);
   std::vector<uint8_t> magnitudes;  // context scratch: per value, then per row and k
   try {
     magnitudes.assign(std::max(values, size_t(V) * K), 0);

@@ -20,6 +20,7 @@
 #pragma once
 
 #include "entropy/range_coder.h"
+#include "geometry/fast_range_decoder.h"
 #include "geometry/residual_coding.h"
 
 #include <cstddef>
@@ -83,7 +84,7 @@ void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int3
 
 // Decodes one temporal vector into `values`; `magnitudes` is scratch of values.size() bytes.
 // Marks the decoder corrupt on values beyond kMaxQuantized or a shift beyond kMaxShift.
-void decode_temporal_vector(entropy::RangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes);
+void decode_temporal_vector(FastRangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes);
 
 inline int temporal_context(const uint8_t* magnitudes, size_t i) {
   const uint32_t earlier = i >= 3 ? magnitudes[i - 3] : 0;

@@ -36,7 +36,9 @@ struct ResidualModel {
 // coefficient of the predicting vertices (`neighbour_sum` over `neighbours` of them) and the
 // earlier coefficients of this vertex (`own`, see RowActivity).
 inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_t own) {
-  uint32_t s = neighbours ? (2 * neighbour_sum) / neighbours + own : 2 * own + 2;
+  // 2 * sum / neighbours without a division (exact for sums of up to three bytes).
+  static constexpr uint32_t kTwiceReciprocal[4] = {0, 2u << 16, 1u << 16, 21846};
+  uint32_t s = neighbours ? ((neighbour_sum * kTwiceReciprocal[neighbours & 3]) >> 16) + own : 2 * own + 2;
   if (s == 0) return 0;
   if (s <= 2) return 1;
   if (s <= 5) return 2;
@@ -45,17 +47,18 @@ inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_
 }
 
 // The part of a coefficient's context that comes from the row itself: the mean of the previous
-// coefficient's residual magnitude and of all earlier ones of the row (measured: ~1% smaller
-// than the previous one alone; finer buckets than activity_context's five lose to dilution).
+// coefficient's residual magnitude and of a running average of the earlier ones (measured: ~1%
+// smaller than the previous one alone; finer buckets than activity_context's five lose to
+// dilution). Integer arithmetic only: encoder and decoder must agree exactly.
 struct RowActivity {
-  uint32_t previous = 0, sum = 0, count = 0;
+  uint32_t previous = 0;
+  uint32_t average = 0;  // x16, exponential with weight 1/4
   int context(uint32_t neighbour_sum, uint32_t neighbours) const {
-    return activity_context(neighbour_sum, neighbours, (previous + (count ? sum / count : 0) + 1) / 2);
+    return activity_context(neighbour_sum, neighbours, (2 * previous + (average >> 4) + 1) / 3);
   }
   void add(uint8_t magnitude) {
     previous = magnitude;
-    sum += magnitude;
-    ++count;
+    average = average - (average >> 2) + (uint32_t(magnitude) << 2);
   }
 };
 
@@ -113,8 +116,9 @@ struct EncoderSink {
 
 // Decodes one residual (shift <= kMaxShift); marks the decoder corrupt on a code no encoder
 // writes (a magnitude beyond 2^30).
-[[gnu::always_inline]] inline int32_t decode_residual(entropy::RangeDecoder& decoder, ResidualModel& m, int context,
-                                                      int shift) {
+// Decoder: entropy::RangeDecoder or geometry::FastRangeDecoder (the same bitstream).
+template <class Decoder>
+[[gnu::always_inline]] inline int32_t decode_residual(Decoder& decoder, ResidualModel& m, int context, int shift) {
   uint32_t high = 0;
   if (decoder.decode_bit(m.zero[context])) {
     high = 1;
@@ -136,7 +140,8 @@ struct EncoderSink {
   uint32_t magnitude = high;
   for (int i = shift - 1; i >= 0; --i) magnitude = (magnitude << 1) | uint32_t(decoder.decode_bit(m.low[i]));
   if (magnitude == 0) return 0;
-  return decoder.decode_bit(m.sign) ? -int32_t(magnitude) : int32_t(magnitude);
+  const int32_t value = int32_t(magnitude);
+  return decoder.decode_bit(m.sign) ? -value : value;
 }
 
 

@@ -23,7 +23,7 @@ void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int3
 #if defined(__GNUC__)
 __attribute__((flatten))
 #endif
-void decode_temporal_vector(entropy::RangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes) {
+void decode_temporal_vector(FastRangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes) {
   const TemporalPredictor predictor = TemporalPredictor(decoder.decode_direct_bits(2));
   const int shift = int(decoder.decode_direct_bits(kShiftBits));
   if (shift > kMaxShift) {
