@@ -28,9 +28,12 @@ using connectivity::ClosedMesh;
 enum class Decision : uint8_t { start, symbol, skip, veto, veto_split_left, glue };
 struct LoggedDecision {
   Decision kind;
-  uint8_t value;         // the bit, or the CLERS symbol (+ 8 when its C makes a dummy vertex)
-  uint32_t partner = 0;  // glue with value 1: the partner corner, coded below `limit`
-  uint32_t limit = 0;
+  uint8_t value;  // the bit, or the CLERS symbol (+ 8 when its C makes a dummy vertex)
+};
+// An explicit partner (glue with value 1), in log order: the corner, coded below `limit`.
+struct LoggedPartner {
+  uint32_t partner;
+  uint32_t limit;
 };
 
 // Answers the traversal's questions from the closed mesh and logs each answer.
@@ -51,6 +54,7 @@ class MeshSource {
   // Decoder corner -> mesh corner, complete once every triangle is traversed.
   const std::vector<uint32_t>& mesh_corner() const { return mesh_corner_; }
   const std::vector<LoggedDecision>& log() const { return log_; }
+  const std::vector<LoggedPartner>& partners() const { return partners_; }
   uint32_t symbol_count(int symbol) const { return counts_[symbol]; }
   uint32_t vetoes() const { return vetoes_; }
   // True when every answer is the one a plain stream implies (see connectivity_decoder.cpp).
@@ -126,7 +130,8 @@ class MeshSource {
       return false;
     }
     partner = decoder_corner_[mesh_partner];
-    log_.push_back({Decision::glue, 1, partner, corner_limit});
+    log_.push_back({Decision::glue, 1});
+    partners_.push_back({partner, corner_limit});
     ++explicit_;
     return true;
   }
@@ -139,6 +144,7 @@ class MeshSource {
   std::vector<uint8_t> triangle_done_;
   std::vector<uint8_t> vertex_done_;
   std::vector<LoggedDecision> log_;
+  std::vector<LoggedPartner> partners_;
   uint32_t next_start_ = 0;
   const std::vector<uint8_t>* hard_edges_ = nullptr;
   uint32_t counts_[5] = {};
@@ -149,7 +155,7 @@ class MeshSource {
 
 // Codes the logged traversal (stream parts 0 and 1): `plain` leaves out every decision that a
 // plain stream implies.
-void code_traversal(const std::vector<LoggedDecision>& log, bool plain, uint32_t holes, entropy::RangeEncoder& encoder,
+void code_traversal(const std::vector<LoggedDecision>& log, const std::vector<LoggedPartner>& partners, bool plain, uint32_t holes, entropy::RangeEncoder& encoder,
                     StreamModels& models) {
   using namespace coddyac::connectivity;
   // C symbols between dummies, in stream order.
@@ -167,6 +173,7 @@ void code_traversal(const std::vector<LoggedDecision>& log, bool plain, uint32_t
   encoder.encode_direct_bits(plain ? 1 : 0, 1);
   models.hole_count.encode(encoder, holes);
   size_t next_gap = 0;
+  size_t next_partner = 0;
   if (holes > 0) models.hole_gap.encode(encoder, hole_gaps[next_gap++]);
   for (const LoggedDecision& d : log) {
     switch (d.kind) {
@@ -185,7 +192,10 @@ void code_traversal(const std::vector<LoggedDecision>& log, bool plain, uint32_t
       case Decision::glue:
         if (plain) break;
         encoder.encode_bit(models.explicit_glue, d.value);
-        if (d.value) encoder.encode_direct_bits(d.partner, index_bits(d.limit));
+        if (d.value) {
+          const LoggedPartner& p = partners[next_partner++];
+          encoder.encode_direct_bits(p.partner, index_bits(p.limit));
+        }
         break;
     }
   }
@@ -262,7 +272,7 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   const bool plain = !any_hard && source.plain();
   entropy::RangeEncoder encoder;
   StreamModels models;
-  code_traversal(source.log(), plain, mesh.holes, encoder, models);
+  code_traversal(source.log(), source.partners(), plain, mesh.holes, encoder, models);
 
   // Edges the zips could not glue: explicit pairs.
   const uint32_t corners = 3 * mesh.triangle_count;

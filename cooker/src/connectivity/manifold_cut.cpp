@@ -26,46 +26,48 @@ void unite(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
 }
 
 // Pairs each half-edge a->b with one b->a (first with first in corner order). Half-edges are
-// bucketed by their smaller vertex (counting sort), then ordered inside the small buckets.
+// bucketed by their smaller vertex (counting sort, which keeps corner order), each as a key
+// (other end, direction, corner), then sorted inside the small buckets.
 void pair_half_edges(const std::vector<uint32_t>& vertex, uint32_t vertex_count, std::vector<uint32_t>& opposite) {
   const uint32_t corners = uint32_t(vertex.size());
+  // The half-edge of corner c runs from vertex(next(c)) to vertex(prev(c)).
   std::vector<uint32_t> bucket_start(size_t(vertex_count) + 1, 0);
-  for (uint32_t c = 0; c < corners; ++c) {
-    ++bucket_start[std::min(vertex[next_corner(c)], vertex[prev_corner(c)]) + 1];
+  for (uint32_t t = 0; t < corners; t += 3) {
+    const uint32_t v0 = vertex[t], v1 = vertex[t + 1], v2 = vertex[t + 2];
+    ++bucket_start[std::min(v1, v2) + 1];
+    ++bucket_start[std::min(v2, v0) + 1];
+    ++bucket_start[std::min(v0, v1) + 1];
   }
   std::partial_sum(bucket_start.begin(), bucket_start.end(), bucket_start.begin());
   std::vector<uint32_t> cursor(bucket_start.begin(), bucket_start.end() - 1);
-  std::vector<uint32_t> sorted(corners);
-  for (uint32_t c = 0; c < corners; ++c) {
-    sorted[cursor[std::min(vertex[next_corner(c)], vertex[prev_corner(c)])]++] = c;
+  std::vector<uint64_t> keys(corners);
+  auto place = [&](uint32_t c, uint32_t from, uint32_t to) {
+    const uint32_t low = std::min(from, to), high = std::max(from, to);
+    keys[cursor[low]++] = (uint64_t(high) << 1 | uint64_t(from > to ? 1 : 0)) << 32 | c;
+  };
+  for (uint32_t t = 0; t < corners; t += 3) {
+    const uint32_t v0 = vertex[t], v1 = vertex[t + 1], v2 = vertex[t + 2];
+    place(t, v1, v2);
+    place(t + 1, v2, v0);
+    place(t + 2, v0, v1);
   }
   // Within a bucket: by other end, forward (from the smaller vertex) first, then corner order.
-  auto key = [&](uint32_t c) {
-    const uint32_t a = vertex[next_corner(c)];
-    const uint32_t b = vertex[prev_corner(c)];
-    return (uint64_t(std::max(a, b)) << 1 | uint64_t(a > b ? 1 : 0)) << 32 | c;
-  };
-  std::vector<uint64_t> keys;
   for (uint32_t v = 0; v < vertex_count; ++v) {
-    const uint32_t begin = bucket_start[v];
-    const uint32_t end = bucket_start[v + 1];
+    uint64_t* begin = keys.data() + bucket_start[v];
+    uint64_t* end = keys.data() + bucket_start[v + 1];
     if (end - begin < 2) continue;
-    keys.clear();
-    for (uint32_t i = begin; i < end; ++i) keys.push_back(key(sorted[i]));
-    std::sort(keys.begin(), keys.end());
-    size_t i = 0;
-    while (i < keys.size()) {
-      const uint64_t other = keys[i] >> 33;
-      size_t forward_end = i;
-      while (forward_end < keys.size() && keys[forward_end] >> 33 == other && !((keys[forward_end] >> 32) & 1)) {
-        ++forward_end;
-      }
-      size_t group_end = forward_end;
-      while (group_end < keys.size() && keys[group_end] >> 33 == other) ++group_end;
-      const size_t matched = std::min(forward_end - i, group_end - forward_end);
-      for (size_t k = 0; k < matched; ++k) {
-        const uint32_t c = uint32_t(keys[i + k]);
-        const uint32_t d = uint32_t(keys[forward_end + k]);
+    std::sort(begin, end);
+    uint64_t* i = begin;
+    while (i < end) {
+      const uint64_t other = *i >> 33;
+      uint64_t* forward_end = i;
+      while (forward_end < end && *forward_end >> 33 == other && !((*forward_end >> 32) & 1)) ++forward_end;
+      uint64_t* group_end = forward_end;
+      while (group_end < end && *group_end >> 33 == other) ++group_end;
+      const ptrdiff_t matched = std::min(forward_end - i, group_end - forward_end);
+      for (ptrdiff_t k = 0; k < matched; ++k) {
+        const uint32_t c = uint32_t(i[k]);
+        const uint32_t d = uint32_t(forward_end[k]);
         opposite[c] = d;
         opposite[d] = c;
       }
@@ -83,7 +85,9 @@ ClosedMesh build_closed_mesh(std::span<const uint32_t> triangles, uint32_t verte
   for (size_t i = 0; i + 2 < triangles.size(); i += 3) {
     const uint32_t a = triangles[i], b = triangles[i + 1], c = triangles[i + 2];
     std::vector<uint32_t>& target = (a == b || b == c || a == c) ? mesh.degenerate : input_of_corner;
-    target.insert(target.end(), {a, b, c});
+    target.push_back(a);
+    target.push_back(b);
+    target.push_back(c);
   }
   const uint32_t real_corners = uint32_t(input_of_corner.size());
   mesh.real_triangle_count = real_corners / 3;
