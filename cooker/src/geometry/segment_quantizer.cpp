@@ -222,9 +222,10 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       target[size_t(i) * K + k] = x;
       out.values[size_t(i) * K + k] = int32_t(q);
     }
+  if (K == 0) return out;
   out.weights = choose_weights(out.values, K, plan);
   out.shifts = choose_shifts(out.values, K, plan, out.weights);
-  if (!(lambda > 0.0) || K == 0) return out;
+  if (!(lambda > 0.0)) return out;
 
   // Rate-distortion choice between the two levels around each value, in coding order, with the
   // models evolving as the writer's will (same contexts, same updates).
