@@ -53,6 +53,8 @@ class MeshSource {
   void set_hard_edges(const std::vector<uint8_t>* hard_edges) { hard_edges_ = hard_edges; }
   // Decoder corner -> mesh corner, complete once every triangle is traversed.
   const std::vector<uint32_t>& mesh_corner() const { return mesh_corner_; }
+  // Mesh corner -> decoder corner, the inverse.
+  const std::vector<uint32_t>& decoder_corner() const { return decoder_corner_; }
   const std::vector<LoggedDecision>& log() const { return log_; }
   const std::vector<LoggedPartner>& partners() const { return partners_; }
   uint32_t symbol_count(int symbol) const { return counts_[symbol]; }
@@ -277,14 +279,15 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   // Edges the zips could not glue: explicit pairs.
   const uint32_t corners = 3 * mesh.triangle_count;
   const std::vector<uint32_t>& mesh_corner = source.mesh_corner();
-  std::vector<uint32_t> decoder_corner(corners);
-  for (uint32_t c = 0; c < corners; ++c) decoder_corner[mesh_corner[c]] = c;
   const std::vector<int32_t>& opposite = builder.glue_table();
   std::vector<uint32_t> pairs;
-  for (uint32_t c = 0; c < corners; ++c) {
-    if (opposite[c] >= 0) continue;
-    const uint32_t d = decoder_corner[mesh.opposite[mesh_corner[c]]];
-    if (d > c) pairs.insert(pairs.end(), {c, d});
+  if (!builder.complete()) {
+    const std::vector<uint32_t>& decoder_corner = source.decoder_corner();
+    for (uint32_t c = 0; c < corners; ++c) {
+      if (opposite[c] >= 0) continue;
+      const uint32_t d = decoder_corner[mesh.opposite[mesh_corner[c]]];
+      if (d > c) pairs.insert(pairs.end(), {c, d});
+    }
   }
   if (plain && !pairs.empty()) return internal("plain stream with explicit gluings");
   if (!plain) models.pair_count.encode(encoder, uint32_t(pairs.size() / 2));

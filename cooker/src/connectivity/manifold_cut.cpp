@@ -11,20 +11,6 @@ constexpr uint32_t kNone = 0xFFFFFFFFu;
 uint32_t next_corner(uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; }
 uint32_t prev_corner(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
 
-uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
-void unite(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
-  a = find_root(parent, a);
-  b = find_root(parent, b);
-  if (a != b) parent[std::max(a, b)] = std::min(a, b);
-}
-
 // Pairs each half-edge a->b with one b->a (first with first in corner order). Half-edges are
 // bucketed by their smaller vertex (counting sort, which keeps corner order), each as a key
 // (other end, direction, corner), then sorted inside the small buckets.
@@ -56,6 +42,20 @@ void pair_half_edges(const std::vector<uint32_t>& vertex, uint32_t vertex_count,
     uint64_t* begin = keys.data() + bucket_start[v];
     uint64_t* end = keys.data() + bucket_start[v + 1];
     if (end - begin < 2) continue;
+    if (end - begin <= 16) {
+      // Small bucket (in corner order already): each forward half-edge takes the first unmatched
+      // backward one with the same other end, the same pairing as the sorted groups below.
+      for (uint64_t* f = begin; f < end; ++f) {
+        if ((*f >> 32) & 1) continue;
+        for (uint64_t* b = begin; b < end; ++b) {
+          if ((*b >> 33) != (*f >> 33) || !((*b >> 32) & 1) || opposite[uint32_t(*b)] != kNone) continue;
+          opposite[uint32_t(*f)] = uint32_t(*b);
+          opposite[uint32_t(*b)] = uint32_t(*f);
+          break;
+        }
+      }
+      continue;
+    }
     std::sort(begin, end);
     uint64_t* i = begin;
     while (i < end) {
@@ -95,30 +95,43 @@ ClosedMesh build_closed_mesh(std::span<const uint32_t> triangles, uint32_t verte
   std::vector<uint32_t> opposite(real_corners, kNone);
   pair_half_edges(input_of_corner, vertex_count, opposite);
 
-  // Manifold vertices: corners of one input vertex linked across paired edges.
-  std::vector<uint32_t> parent(real_corners);
-  std::iota(parent.begin(), parent.end(), 0u);
-  for (uint32_t c = 0; c < real_corners; ++c) {
-    const uint32_t d = opposite[c];
-    if (d == kNone || d < c) continue;
-    unite(parent, next_corner(c), prev_corner(d));
-    unite(parent, prev_corner(c), next_corner(d));
-  }
-  std::vector<uint32_t> manifold_of_root(real_corners, kNone);
-  mesh.corner_vertex.resize(real_corners);
+  // Manifold vertices: the corners of one input vertex linked across paired edges, found by
+  // walking around the vertex (swing) from each corner not numbered yet, both ways when the walk
+  // meets a free edge. Numbered in order of their smallest corner.
+  mesh.corner_vertex.assign(real_corners, kNone);
   std::vector<uint8_t> input_used(vertex_count, 0);
   uint32_t distinct_inputs = 0;
   for (uint32_t c = 0; c < real_corners; ++c) {
-    const uint32_t root = find_root(parent, c);
-    if (manifold_of_root[root] == kNone) {
-      manifold_of_root[root] = uint32_t(mesh.vertex_input.size());
-      mesh.vertex_input.push_back(input_of_corner[c]);
-      if (!input_used[input_of_corner[c]]) {
-        input_used[input_of_corner[c]] = 1;
-        ++distinct_inputs;
-      }
+    if (mesh.corner_vertex[c] != kNone) continue;
+    const uint32_t id = uint32_t(mesh.vertex_input.size());
+    mesh.vertex_input.push_back(input_of_corner[c]);
+    if (!input_used[input_of_corner[c]]) {
+      input_used[input_of_corner[c]] = 1;
+      ++distinct_inputs;
     }
-    mesh.corner_vertex[c] = manifold_of_root[root];
+    mesh.corner_vertex[c] = id;
+    // One way: across the edge opposite next(x) to the corner after its partner.
+    uint32_t x = c;
+    bool closed = false;
+    for (;;) {
+      const uint32_t across = opposite[next_corner(x)];
+      if (across == kNone) break;
+      x = next_corner(across);
+      if (x == c) {
+        closed = true;
+        break;
+      }
+      mesh.corner_vertex[x] = id;
+    }
+    if (closed) continue;
+    // The other way: across the edge opposite prev(x) to the corner before its partner.
+    x = c;
+    for (;;) {
+      const uint32_t across = opposite[prev_corner(x)];
+      if (across == kNone) break;
+      x = prev_corner(across);
+      mesh.corner_vertex[x] = id;
+    }
   }
   mesh.cut_vertices = uint32_t(mesh.vertex_input.size()) - distinct_inputs;
 
