@@ -47,11 +47,14 @@ TEST_P(AssetRoundTrip, RestMeshRoundTripsExactly) {
   EXPECT_TRUE(same_triangles_under_map(mesh.triangles, *decoded));
   EXPECT_TRUE(well_formed(*decoded, mesh.vertex_count));
   EXPECT_TRUE(every_triangle_touches_an_earlier_one(*decoded));
-  std::printf("%s: %u vertices, %u triangles, %u runs, %u holes, %u cut vertices, %u gluings: %.3f bits/triangle "
-              "(traversal %.3f, vertex map %.3f)\n",
+  // The Edgebreaker connectivity (CLERS, holes, handles) within the project's 1.6 bits/triangle
+  // target (measured: chicken 1.59, horse 1.08, cow 1.15); the vertex order is counted apart.
+  EXPECT_LE(stats.bits_per_triangle, 1.6);
+  std::printf("%s: %u vertices, %u triangles, %u runs, %u holes, %u cut vertices, %u gluings: %.3f bits/triangle, "
+              "vertex map %.3f bits/vertex, all %.3f bits/triangle\n",
               name, mesh.vertex_count, mesh.triangle_count(), stats.components, stats.holes, stats.cut_vertices,
-              stats.explicit_gluings, stats.bits_per_triangle, stats.traversal_bytes * 8.0 / mesh.triangle_count(),
-              stats.vertex_map_bytes * 8.0 / mesh.triangle_count());
+              stats.explicit_gluings, stats.bits_per_triangle, stats.vertex_map_bits_per_vertex,
+              stats.total_bits_per_triangle);
 }
 
 INSTANTIATE_TEST_SUITE_P(Sequences, AssetRoundTrip,

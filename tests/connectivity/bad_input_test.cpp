@@ -101,6 +101,59 @@ TEST(ConnectivityBadInput, RandomBytesAndForgedHeaders) {
   EXPECT_FALSE(decode_connectivity(huge).ok());
 }
 
+// Isolated vertices cost one bit each, so a short stream cannot claim many: the encoder's stream
+// for 5 isolated vertices with its vertex count raised is refused from the header alone (before
+// any per-vertex allocation), and decodes again once the count is back.
+TEST(ConnectivityBadInput, IsolatedVertexCountIsBoundedByTheBytes) {
+  auto encoded = cooker::encode_connectivity({}, 5);
+  ASSERT_TRUE(encoded.ok());
+  std::vector<uint8_t> bytes = *encoded;
+  auto decoded = decode_connectivity(bytes);
+  ASSERT_TRUE(decoded.ok()) << decoded.error().describe();
+  EXPECT_EQ(decoded->decoded_vertex_count(), 5u);
+  for (uint32_t claimed : {1000u, 1u << 20, ConnectivityLimits{}.max_vertices}) {
+    std::vector<uint8_t> forged = bytes;
+    for (int k = 0; k < 4; ++k) forged[4 + k] = uint8_t(claimed >> (8 * k));
+    auto header = read_connectivity_header(forged);
+    ASSERT_FALSE(header.ok()) << claimed << " vertices accepted from " << forged.size() << " bytes";
+    EXPECT_EQ(header.error().code, ErrorCode::truncated);
+    EXPECT_FALSE(decode_connectivity(forged).ok());
+  }
+  // One vertex more than coded: the header may pass, the missing bit is found.
+  std::vector<uint8_t> one_more = bytes;
+  one_more[4] = 6;
+  auto more = decode_connectivity(one_more);
+  if (more.ok()) {
+    EXPECT_EQ(more->input_vertex_count, 6u);
+  }
+}
+
+// read_connectivity_header gives the encoder's counts without decoding, and refuses what
+// decode_connectivity refuses from the header: bad magic, other versions, counts beyond the limits.
+TEST(ConnectivityBadInput, HeaderReadsTheDeclaredCounts) {
+  const Mesh m = small_mesh();
+  cooker::ConnectivityStats stats;
+  auto encoded = cooker::encode_connectivity(m.triangles, m.vertex_count, &stats);
+  ASSERT_TRUE(encoded.ok());
+  auto header = read_connectivity_header(*encoded);
+  ASSERT_TRUE(header.ok()) << header.error().describe();
+  EXPECT_EQ(header->input_vertex_count, m.vertex_count);
+  auto decoded = decode_connectivity(*encoded);
+  ASSERT_TRUE(decoded.ok());
+  EXPECT_GE(header->max_triangle_count(), decoded->triangle_count());
+  EXPECT_EQ(decoded->triangle_count(), m.triangle_count());
+  std::vector<uint8_t> bad = *encoded;
+  bad[0] ^= 1;
+  EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::corrupt);
+  bad = *encoded;
+  bad[3] = 1;
+  EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::unsupported);
+  ConnectivityLimits tight;
+  tight.max_vertices = m.vertex_count - 1;
+  EXPECT_EQ(read_connectivity_header(*encoded, tight).error().code, ErrorCode::limit_exceeded);
+  EXPECT_EQ(read_connectivity_header(std::span(encoded->data(), 15)).error().code, ErrorCode::truncated);
+}
+
 TEST(ConnectivityBadInput, EncoderRejectsIndicesOutOfRange) {
   const std::vector<uint32_t> triangles = {0, 1, 5};
   auto encoded = cooker::encode_connectivity(triangles, 5);

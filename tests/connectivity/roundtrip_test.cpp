@@ -89,10 +89,33 @@ TEST(ConnectivityRoundTrip, GenusUpToFiftyBySurgery) {
     EXPECT_EQ(r.stats.holes, 0u) << "genus " << genus;
     // A handle costs a few explicit gluings, not a fraction of the mesh.
     EXPECT_LE(r.stats.explicit_gluings, 12 * genus) << "genus " << genus;
-    std::printf("genus %u: %u triangles, %u explicit gluings, %u vetoes, %u runs, %.3f bits/tri (traversal %.3f)\n", genus,
+    std::printf("genus %u: %u triangles, %u explicit gluings, %u vetoes, %u runs, %.3f bits/tri (all %.3f)\n", genus,
                 m.triangle_count(), r.stats.explicit_gluings, r.stats.zip_vetoes, r.stats.components,
-                r.stats.bits_per_triangle, r.stats.traversal_bytes * 8.0 / m.triangle_count());
+                r.stats.bits_per_triangle, r.stats.total_bits_per_triangle);
   }
+}
+
+// An irregular closed surface (random diagonals and flips, valences 4..8) with patch holes: exact
+// round trip, traversal order, and the Edgebreaker connectivity (CLERS + holes) within the
+// project's target of 1.6 bits per triangle (about 1.35 measured; a regression guard).
+TEST(ConnectivityRoundTrip, IrregularSphereWithPatchHoles) {
+  std::mt19937 rng(8);
+  Mesh m = make_irregular_sphere(40, 1.0, rng);
+  ASSERT_EQ(m.triangle_count(), 12u * 40 * 40);
+  cut_patch_holes(m, 12, 3, rng);
+  RoundTrip r = round_trip(m);
+  EXPECT_GE(r.stats.holes, 10u);
+  EXPECT_EQ(r.stats.explicit_gluings, 0u);
+  EXPECT_LT(r.stats.bits_per_triangle, 1.6);
+  EXPECT_GT(r.stats.bits_per_triangle, 0.5);  // the generator is not trivially regular
+  std::printf("irregular sphere: %u triangles, %u holes, %.3f bits/tri, vertex map %.3f bits/vertex\n",
+              m.triangle_count(), r.stats.holes, r.stats.bits_per_triangle, r.stats.vertex_map_bits_per_vertex);
+  // Its vertex order shuffled: same connectivity cost, only the vertex map grows.
+  Mesh shuffled = m;
+  shuffle_mesh(shuffled, rng);
+  RoundTrip s = round_trip(shuffled);
+  EXPECT_LT(s.stats.bits_per_triangle, 1.6);
+  EXPECT_GT(s.stats.vertex_map_bits_per_vertex, r.stats.vertex_map_bits_per_vertex);
 }
 
 TEST(ConnectivityRoundTrip, OpenGridsAndHoles) {
