@@ -1,11 +1,14 @@
 // Which already decoded vertices predict each vertex's PCA coefficients.
 //
 // The plan depends only on a DecodedConnectivity, so the encoder and the decoder derive exactly the
-// same one. It lists every row of the segment (input vertex) once, in coding order: rows in order
-// of first appearance along the Edgebreaker traversal, then rows of isolated vertices, then any
-// input vertex the connectivity never mentions. Each entry names its predictor by rows that come
-// earlier in the plan. Decoded vertices that stand for the same input vertex (non-manifold cuts)
-// share one row: it is coded at its first appearance and simply known afterwards.
+// same one. It lists every row of the segment (input vertex) once, in coding order. The whole mesh
+// is known before any geometry, so the order is free: greedy, always the row with the most
+// triangles whose two other corners are known (ties to the earliest in the Edgebreaker
+// traversal), each new component started at its first row in traversal order, isolated vertices
+// and any input vertex the connectivity never mentions last. A row is then predicted by the
+// average of up to kMaxParallelograms parallelograms. Each entry names its predictor by rows that
+// come earlier in the plan. Decoded vertices that stand for the same input vertex (non-manifold
+// cuts) share one row: it is known as soon as any of its copies is.
 #pragma once
 
 #include <coddyac/connectivity.h>
