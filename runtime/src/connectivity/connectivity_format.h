@@ -40,7 +40,8 @@ class ClersModel {
         if (symbol != kSymbolL) encoder.encode_bit(m[3], symbol != kSymbolE);
       }
     }
-    context_ = (context_ % 5) * 5 + uint32_t(symbol);
+    context_ = last_ * 5 + uint32_t(symbol);
+    last_ = uint32_t(symbol);
   }
 
   int decode(entropy::RangeDecoder& decoder) {
@@ -53,12 +54,14 @@ class ClersModel {
         if (decoder.decode_bit(m[2])) symbol = decoder.decode_bit(m[3]) ? kSymbolS : kSymbolE;
       }
     }
-    context_ = (context_ % 5) * 5 + uint32_t(symbol);
+    context_ = last_ * 5 + uint32_t(symbol);
+    last_ = uint32_t(symbol);
     return symbol;
   }
 
  private:
-  uint32_t context_ = 0;
+  uint32_t context_ = 0;  // 5 x the symbol before last + the last symbol
+  uint32_t last_ = 0;
   entropy::BitModel models_[25][4];
 };
 

@@ -111,6 +111,8 @@ class TraversalBuilder {
     source.start_run(start);
     if (!source.traverse_from_start(start)) return true;
     uint32_t gate = 3 * start;
+    // prev_corner(gate) and next_corner(gate), known without arithmetic after C, L, R, S.
+    uint32_t gate_prev = gate + 2, gate_next = gate + 1;
     opposite_[gate] = kGatePending;
     stack_.clear();
     for (;;) {
@@ -118,27 +120,27 @@ class TraversalBuilder {
       const uint32_t t = triangle_count_++;
       const uint32_t tip = 3 * t;
       opposite_[gate] = int32_t(tip + 1);
-      opposite_[tip] = int32_t(next_corner(gate));
+      opposite_[tip] = int32_t(gate_next);
       ++glued_pairs_;
       corner_vertex_[tip] = new_vertex();
-      corner_vertex_[tip + 1] = corner_vertex_[prev_corner(gate)];
-      corner_vertex_[tip + 2] = corner_vertex_[next_corner(gate)];
+      corner_vertex_[tip + 1] = corner_vertex_[gate_prev];
+      corner_vertex_[tip + 2] = corner_vertex_[gate_next];
       switch (source.symbol(t, gate)) {
         case kSymbolC:
           opposite_[tip + 2] = kFreePassive;
           opposite_[tip + 1] = kGatePending;
-          gate = tip + 1;
+          gate = tip + 1, gate_prev = tip, gate_next = tip + 2;
           continue;
         case kSymbolL:
           opposite_[tip + 1] = kGatePending;
           opposite_[tip + 2] = kFreeZip;
           if (!zip(tip + 2, source)) return false;
-          gate = tip + 1;
+          gate = tip + 1, gate_prev = tip, gate_next = tip + 2;
           continue;
         case kSymbolR:
           opposite_[tip + 1] = kFreeZip;
           opposite_[tip + 2] = kGatePending;
-          gate = tip + 2;
+          gate = tip + 2, gate_prev = tip + 1, gate_next = tip;
           continue;
         case kSymbolS:
           opposite_[tip + 1] = kGatePending;
@@ -146,7 +148,7 @@ class TraversalBuilder {
           // the right branch can reach the left side, and then the left branch is skipped.
           opposite_[tip + 2] = kFreeSplitLeft;
           stack_.push_back(tip + 2);
-          gate = tip + 1;
+          gate = tip + 1, gate_prev = tip, gate_next = tip + 2;
           continue;
         case kSymbolE:
           opposite_[tip + 1] = kFreeZip;
@@ -164,6 +166,7 @@ class TraversalBuilder {
         if (opposite_[gate] >= 0) continue;  // glued meanwhile: the left side is done
         if (!source.skip_left(gate)) break;
       }
+      gate_prev = prev_corner(gate), gate_next = next_corner(gate);
     }
   }
 
