@@ -25,11 +25,13 @@
 //     2. unless "plain": explicit gluings of the edges still free after the traversal (handles
 //        the zips could not find): count P, then P pairs (first corner as gap from the previous
 //        first corner + 1, second corner in index_bits(3T) direct bits).
-//     3. the vertex map, one entry per non-dummy vertex of the glued corner table (vertices
-//        numbered by smallest corner): the count of cut copies, then per entry, when that count
-//        is not 0, a bit "cut copy"; a first copy of an input vertex is coded as its index minus
-//        (previous first copy + 1), a cut copy of an already-seen input vertex as index_bits(n)
-//        direct bits.
+//     3. the vertex map (decoded vertex -> input vertex), one entry per vertex of the output
+//        triangles, in output order (see below; each triangle's corners 1, 2, 0): the count of
+//        cut copies, then per new vertex, when that count is not 0, a bit "cut copy" (then the
+//        input index in index_bits(n) direct bits); a first copy of an input vertex is a bit
+//        "one of the MapCandidates" (connectivity_format.h: previous first copy + 1 and the
+//        triangle's numbered input indices + 1), its position in a bit tree, or else its index
+//        minus (previous first copy + 1) (ResidualModel).
 //     4. D degenerate triangles: first index (index_bits(n) direct bits), one direct bit "second
 //        equals first" (else its index), two direct bits for the third (0: equals first, 1: equals
 //        second, 2: own index follows).

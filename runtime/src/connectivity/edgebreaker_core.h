@@ -205,6 +205,7 @@ class TraversalBuilder {
     return x;
   }
   void unite(uint32_t a, uint32_t b) {
+    if (a == b) return;  // common: both corners got their id copied from one corner
     a = find(a);
     b = find(b);
     if (a < b) {
