@@ -262,10 +262,10 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   std::unique_ptr<Pass> pass = traverse(nullptr);
   if (!pass) return internal("traversal does not cover the mesh");
   std::vector<uint8_t> hard_edges;
-  bool any_hard = false;
-  for (int32_t o : pass->builder->glue_table()) any_hard |= o < 0;
+  const bool any_hard = !pass->builder->complete();
   if (any_hard) {
-    for (int32_t o : pass->builder->glue_table()) hard_edges.push_back(o < 0 ? 1 : 0);
+    const std::vector<int32_t>& glued = pass->builder->glue_table();
+    for (uint32_t c = 0; c < 3 * mesh.triangle_count; ++c) hard_edges.push_back(glued[c] < 0 ? 1 : 0);
     pass = traverse(&hard_edges);
     if (!pass) return internal("traversal does not cover the mesh");
   }

@@ -165,7 +165,9 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   if (decoder.failed()) return corrupt("stream ends in its flags");
 
   // 1. The traversal.
-  TraversalBuilder builder(triangles);
+  // Room up front for the triangles of streams down to 1/8 bit per triangle (more only as they
+  // are decoded): allocation stays proportional to the bytes for streams that fail early.
+  TraversalBuilder builder(triangles, uint32_t(std::min<uint64_t>(triangles, 64 * uint64_t(payload.size()) + 1024)));
   while (builder.triangle_count() < triangles) {
     if (!builder.run(source) || decoder.failed()) return corrupt("traversal needs more triangles than declared");
   }

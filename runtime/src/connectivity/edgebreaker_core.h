@@ -20,6 +20,7 @@
 // 3t + 2 on the one at next(g). Its right edge is opposite 3t + 1, its left edge opposite 3t + 2.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -52,15 +53,16 @@ constexpr int32_t kFreeSplitLeft = -4;  // left edge of S, waiting on the stack:
 // explicit gluing there lets the zips that follow work again.
 class TraversalBuilder {
  public:
-  // Reserves room for `capacity` triangles (checked by the caller against its limits).
-  explicit TraversalBuilder(uint32_t capacity)
-      : capacity_(capacity), opposite_(size_t(capacity) * 3, kFreePassive), corner_vertex_(size_t(capacity) * 3) {
-    parent_.reserve(size_t(capacity) + 16);
+  // At most `capacity` triangles (checked by the caller against its limits), room for `initial`
+  // of them at first. Memory grows with the triangles actually built beyond that, so that a
+  // stream that claims many triangles but fails early costs little.
+  explicit TraversalBuilder(uint32_t capacity, uint32_t initial = 0xFFFFFFFFu) : capacity_(capacity) {
+    grow(std::min(capacity, initial));
   }
 
   uint32_t triangle_count() const { return triangle_count_; }
   uint32_t capacity() const { return capacity_; }
-  // Per corner: negative while its edge is free (kFree..., kGatePending), else a corner of the
+  // Per corner (3 * triangle_count() entries in use; the table may be longer): negative while its edge is free (kFree..., kGatePending), else a corner of the
   // triangle across the edge: next_corner(opposite corner), stored that way because the zip's
   // walk around a vertex steps to exactly that corner. Its triangle is the neighbour triangle.
   const std::vector<int32_t>& glue_table() const { return opposite_; }
@@ -105,6 +107,7 @@ class TraversalBuilder {
   template <class Source>
   bool run(Source& source) {
     if (triangle_count_ >= capacity_) return false;
+    if (triangle_count_ >= allocated_) grow(allocated_ * 2);
     const uint32_t start = triangle_count_++;
     run_starts_.push_back(start);
     for (uint32_t k = 0; k < 3; ++k) corner_vertex_[3 * start + k] = new_vertex();
@@ -117,6 +120,7 @@ class TraversalBuilder {
     stack_.clear();
     for (;;) {
       if (triangle_count_ >= capacity_) return false;
+      if (triangle_count_ >= allocated_) grow(allocated_ * 2);
       const uint32_t t = triangle_count_++;
       const uint32_t tip = 3 * t;
       opposite_[gate] = int32_t(tip + 1);
@@ -192,6 +196,13 @@ class TraversalBuilder {
     }
   }
 
+  void grow(uint64_t triangles) {
+    allocated_ = uint32_t(std::min<uint64_t>(std::max<uint64_t>(triangles, 1), capacity_ > 0 ? capacity_ : 1));
+    opposite_.resize(size_t(allocated_) * 3, kFreePassive);
+    corner_vertex_.resize(size_t(allocated_) * 3);
+    parent_.reserve(size_t(allocated_) + 16);
+  }
+
   uint32_t new_vertex() {
     const uint32_t id = uint32_t(parent_.size());
     parent_.push_back(id);
@@ -225,6 +236,7 @@ class TraversalBuilder {
   }
 
   uint32_t capacity_ = 0;
+  uint32_t allocated_ = 0;  // triangles the tables have room for
   uint32_t triangle_count_ = 0;
   uint32_t glued_pairs_ = 0;
   std::vector<int32_t> opposite_;
