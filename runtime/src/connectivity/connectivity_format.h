@@ -90,12 +90,14 @@ inline MapCandidates map_candidates(int64_t previous, const uint32_t* known, uin
   return out;
 }
 
-// Signed residuals of the vertex map: magnitude class (bit width) in a 5-level bit tree (classes
-// 0..31 suffice: the residual of an index below 2^31 is below 2^31 in magnitude), sign per class,
-// two mantissa bits below the leading one adaptive per class, the rest direct. Like
-// entropy::IntegerModel, with one binary decision less per value. (An adaptive Golomb-Rice code
-// decodes about 10 % faster but costs 1 to 2 bits per vertex more on meshes whose order jumps
-// between rows, where the class model learns the typical jump.)
+// Signed residuals of the vertex map: magnitude class (bit width) in a 3-level bit tree for
+// classes 0..6 with an escape to a 5-level one for classes 7..31 (the residual of an index below
+// 2^31 is below 2^31 in magnitude), sign per class, two mantissa bits below the leading one
+// adaptive per class, the rest direct. Like entropy::IntegerModel, but the common classes take
+// three decisions instead of six: each decision costs about the same time (the decoder is
+// branch-free and latency-bound), and the map holds most of the stream's decisions. (An adaptive
+// Golomb-Rice code decodes about 10 % faster but costs 1 to 2 bits per vertex more on meshes
+// whose order jumps between rows, where the class model learns the typical jump.)
 class ResidualModel {
  public:
   static constexpr int kModelledBits = 2;
@@ -104,7 +106,12 @@ class ResidualModel {
   void encode(entropy::RangeEncoder& encoder, int32_t value) {
     const uint32_t magnitude = value < 0 ? uint32_t(-int64_t(value)) : uint32_t(value);
     const int magnitude_class = int(std::bit_width(magnitude));
-    class_.encode(encoder, uint32_t(magnitude_class));
+    if (magnitude_class < kEscape) {
+      low_class_.encode(encoder, uint32_t(magnitude_class));
+    } else {
+      low_class_.encode(encoder, kEscape);
+      high_class_.encode(encoder, uint32_t(magnitude_class - kEscape));
+    }
     if (magnitude_class == 0) return;
     encoder.encode_bit(sign_[magnitude_class], value < 0 ? 1 : 0);
     const int below = magnitude_class - 1;
@@ -120,7 +127,14 @@ class ResidualModel {
 
   // Always in [-(2^31 - 1), 2^31 - 1].
   int32_t decode(entropy::RangeDecoder& decoder) {
-    const int magnitude_class = int(class_.decode(decoder));
+    int magnitude_class = int(low_class_.decode(decoder));
+    if (magnitude_class == kEscape) {
+      magnitude_class += int(high_class_.decode(decoder));
+      if (magnitude_class > 31) {
+        decoder.mark_corrupt();
+        return 0;
+      }
+    }
     if (magnitude_class == 0) return 0;
     const int negative = decoder.decode_bit(sign_[magnitude_class]);
     const int below = magnitude_class - 1;
@@ -137,7 +151,9 @@ class ResidualModel {
   }
 
  private:
-  entropy::BitTreeModel<5> class_;
+  static constexpr int kEscape = 7;
+  entropy::BitTreeModel<3> low_class_;   // classes 0..6, 7: escape
+  entropy::BitTreeModel<5> high_class_;  // classes 7..38 (beyond 31: corrupt)
   entropy::BitModel sign_[32];
   entropy::BitModel mantissa_[32][1u << kModelledBits];
 };
