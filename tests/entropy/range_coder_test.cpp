@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
+#include <vector>
 
 namespace coddyac::entropy {
 namespace {
@@ -95,6 +98,73 @@ TEST(RangeCoder, TruncatedStreamIsReportedAsOverrunNeverReadOutOfBounds) {
     for (int i = 0; i < 1000; ++i) (void)decode_model.decode(decoder);
     EXPECT_TRUE(decoder.failed()) << "cut at " << cut;
   }
+}
+
+// The adaptation rule as first specified (branchy, with a clamp to [48, 2^16 - 48]): the bitstream
+// of every stream written so far depends on exactly these probabilities.
+struct ReferenceModel {
+  uint32_t fast = 1u << 15, slow = 1u << 15;
+  uint32_t probability() const {
+    uint32_t p = (fast + slow) >> 1;
+    return p < 48 ? 48 : p > 65536 - 48 ? 65536 - 48 : p;
+  }
+  void update(int bit) {
+    if (bit) {
+      fast -= fast >> 4;
+      slow -= slow >> 7;
+    } else {
+      fast += (65536 - fast) >> 4;
+      slow += (65536 - slow) >> 7;
+    }
+  }
+};
+
+TEST(RangeCoder, BranchFreeModelUpdateEqualsTheReferenceRuleAndStaysInBounds) {
+  // Long runs drive the estimates to their floors and ceilings (where the reference clamp would
+  // act if it ever could); random bits with drifting skew cover the rest.
+  std::mt19937 rng(11);
+  BitModel model;
+  ReferenceModel reference;
+  uint32_t lowest = 1u << 16, highest = 0;
+  auto step = [&](int bit) {
+    ASSERT_EQ(model.probability_of_zero(), reference.probability());
+    lowest = std::min(lowest, model.probability_of_zero());
+    highest = std::max(highest, model.probability_of_zero());
+    model.update(bit);
+    reference.update(bit);
+  };
+  for (int i = 0; i < 5000; ++i) step(0);
+  for (int i = 0; i < 5000; ++i) step(1);
+  for (int i = 0; i < 200000; ++i) {
+    const double p1 = 0.5 + 0.5 * std::sin(i * 1e-4);
+    step(std::uniform_real_distribution<double>(0, 1)(rng) < p1 ? 1 : 0);
+  }
+  for (int i = 0; i < 5000; ++i) step(0);
+  EXPECT_GE(lowest, BitModel::kMinProbability);
+  EXPECT_LE(highest, (1u << BitModel::kPrecisionBits) - BitModel::kMinProbability);
+  EXPECT_EQ(lowest, BitModel::kMinProbability);  // the bound is reached: it is the true floor
+}
+
+TEST(RangeCoder, DecoderCopiedMidStreamContinuesIdentically) {
+  // Decoders are copied into locals for hot loops and written back: a copy is a full decoder.
+  std::mt19937 rng(5);
+  std::vector<int> bits(20000);
+  for (int& b : bits) b = (rng() % 7) == 0;
+  RangeEncoder encoder;
+  BitModel model;
+  for (int b : bits) encoder.encode_bit(model, b);
+  std::vector<uint8_t> bytes = encoder.finish();
+  RangeDecoder original(bytes);
+  BitModel decode_model;
+  for (size_t i = 0; i < 10000; ++i) ASSERT_EQ(original.decode_bit(decode_model), bits[i]);
+  RangeDecoder copy = original;
+  BitModel copy_model = decode_model;
+  for (size_t i = 10000; i < bits.size(); ++i) {
+    ASSERT_EQ(copy.decode_bit(copy_model), bits[i]) << "bit " << i;
+    ASSERT_EQ(original.decode_bit(decode_model), bits[i]) << "bit " << i;
+  }
+  EXPECT_EQ(copy.bytes_consumed(), bytes.size());
+  EXPECT_FALSE(copy.failed());
 }
 
 }  // namespace

@@ -211,6 +211,66 @@ TEST(GeometryCodec, EncoderModelOfTheDecoderIsExact) {
   EXPECT_EQ(decoded->coefficients, model.coefficients);
 }
 
+TEST(GeometryCodec, EveryStreamCountAndThreadCountDecodesTheSameValues) {
+  // The coefficients and temporal vectors split over S independent streams (k mod S) decode to
+  // exactly the values the encoder chose, for every S, on one thread or several; the streams
+  // change the row contexts, not the values (lambda 0: the values do not depend on the models).
+  Fixture fx = make_fixture(30, 24, 40, 2, {100});
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 9, 1);
+  auto basis = quantize_basis(pca, 9, 1.0 / 3000);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan && basis);
+  std::vector<float> first_coefficients;
+  for (uint32_t S = 1; S <= geometry::kMaxStreams; ++S) {
+    auto coefficients = quantize_coefficients(pca, 9, 1.0 / 1500, *plan, 0.0, S);
+    ASSERT_TRUE(coefficients);
+    ASSERT_EQ(coefficients->streams, S);
+    auto bytes = write_segment(pca, *basis, *coefficients, *plan);
+    ASSERT_EQ(bytes[5], S);
+    DecodedSegment model = dequantized_segment(pca, *basis, *coefficients);
+    if (S == 1) first_coefficients = model.coefficients;
+    EXPECT_EQ(model.coefficients, first_coefficients) << S << " streams";
+    for (uint32_t threads : {1u, 2u, 3u, 8u}) {
+      GeometryLimits limits;
+      limits.threads = threads;
+      auto decoded = decode_geometry(bytes, *plan, limits);
+      ASSERT_TRUE(decoded) << S << " streams, " << threads << " threads: " << decoded.error().describe();
+      EXPECT_EQ(decoded->mean, model.mean) << S << " streams, " << threads << " threads";
+      EXPECT_EQ(decoded->basis, model.basis) << S << " streams, " << threads << " threads";
+      EXPECT_EQ(decoded->coefficients, model.coefficients) << S << " streams, " << threads << " threads";
+    }
+  }
+}
+
+TEST(GeometryCodec, LargeSegmentsUseTwoStreamsAndDecodeOnTwoThreads) {
+  // The encoder splits segments above choose_stream_count's threshold; a two-thread decode of
+  // a real encode (rate-distortion quantization on) equals the one-thread decode bit for bit.
+  Fixture fx = make_fixture(60, 50, 40);
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {16, 1.0 / 3000, 1.0 / 6000});
+  ASSERT_TRUE(encoded) << encoded.error().describe();
+  EXPECT_EQ(encoded->bytes[5], 2u);
+  auto one = decode_geometry(encoded->bytes, fx.connectivity);
+  GeometryLimits two_threads;
+  two_threads.threads = 2;
+  auto two = decode_geometry(encoded->bytes, fx.connectivity, two_threads);
+  ASSERT_TRUE(one && two);
+  EXPECT_EQ(one->coefficients, two->coefficients);
+  EXPECT_EQ(one->basis, two->basis);
+  EXPECT_EQ(one->mean, two->mean);
+  // A stream size that overruns the payload is refused; one that moves the boundary is corrupt.
+  const uint32_t K = encoded->params.basis_count;
+  const size_t size_at = geometry::kFixedHeaderBytes + 5 * size_t(K);
+  std::vector<uint8_t> bad = encoded->bytes;
+  geometry::write_u32(&bad[size_at], uint32_t(bad.size()));
+  auto r = decode_geometry(bad, fx.connectivity, two_threads);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::truncated);
+  bad = encoded->bytes;
+  geometry::write_u32(&bad[size_at], geometry::read_u32(&bad[size_at]) - 1);
+  EXPECT_FALSE(decode_geometry(bad, fx.connectivity, two_threads));
+}
+
 TEST(GeometryCodec, ErrorEstimateMatchesMeasuredError) {
   Fixture fx = make_fixture(25, 20, 40, 2);
   using namespace cooker::geometry_detail;
@@ -305,7 +365,7 @@ TEST(GeometryCodec, ReconstructFramesEqualsFrameByFrame) {
     for (uint32_t limit : {~0u, 3u}) {
       for (auto [first, count] : {std::pair{0u, 30u}, std::pair{7u, 11u}, std::pair{29u, 1u}}) {
         std::vector<float> batch(size_t(count) * V * 3, -1.0f), single(size_t(V) * 3);
-        geometry::reconstruct_frames(*decoded, first, count, batch, limit);
+        ASSERT_TRUE(decoded->reconstruct_frames(first, count, batch, limit));
         for (uint32_t f = 0; f < count; ++f) {
           decoded->reconstruct_frame(first + f, single, limit);
           for (size_t i = 0; i < single.size(); ++i)
@@ -314,10 +374,15 @@ TEST(GeometryCodec, ReconstructFramesEqualsFrameByFrame) {
         }
       }
     }
-    // Out of range: nothing written.
+    // Out of range or too small an output: nothing written.
     std::vector<float> untouched(size_t(2) * V * 3, 7.0f);
-    geometry::reconstruct_frames(*decoded, 29, 2, untouched);
+    EXPECT_FALSE(decoded->reconstruct_frames(29, 2, untouched));
+    EXPECT_FALSE(decoded->reconstruct_frames(0, 3, untouched));
     EXPECT_EQ(untouched[0], 7.0f);
+    // A segment whose arrays do not match its counts is refused, not read out of bounds.
+    DecodedSegment broken = *decoded;
+    broken.coefficients.pop_back();
+    EXPECT_FALSE(broken.reconstruct_frames(0, 1, untouched));
   }
 }
 

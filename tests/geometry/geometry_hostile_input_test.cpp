@@ -116,9 +116,10 @@ TEST(GeometryHostileInput, RandomBytesNeverCrash) {
 }
 
 std::vector<uint8_t> header(uint32_t vertices, uint32_t frames, uint32_t bases, size_t payload) {
-  std::vector<uint8_t> h(geometry::header_bytes(bases) + payload, 0);  // weights 0: valid
+  std::vector<uint8_t> h(geometry::header_bytes(bases, 1) + payload, 0);  // weights 0: valid
   std::memcpy(h.data(), geometry::kMagic, 4);
   h[4] = geometry::kVersion;
+  h[5] = 1;  // one stream
   geometry::write_u32(&h[8], vertices);
   geometry::write_u32(&h[12], frames);
   geometry::write_u32(&h[16], bases);

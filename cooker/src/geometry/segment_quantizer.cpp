@@ -199,13 +199,27 @@ std::vector<uint8_t> choose_shifts(const std::vector<int32_t>& rounded, uint32_t
 
 }  // namespace
 
+// A stream per this many coded values (the decoder gives a thread per stream to large segments).
+constexpr uint64_t kValuesPerStream = 40000;
+
+uint32_t choose_stream_count(uint32_t vertex_count, uint32_t frame_count, uint32_t basis_count) {
+  const uint64_t values = uint64_t(vertex_count) * basis_count + 3ull * frame_count * (basis_count + 1);
+  // Measured on the shared sequences: 2 streams cost ~0.05 % of the bytes, 4 streams ~0.15 %.
+  uint32_t streams = values < kValuesPerStream ? 1 : 2;
+  return std::max(1u, std::min(streams, basis_count));
+}
+
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
                                                     double coefficient_step,
-                                                    const geometry::VertexPredictionPlan& plan, double lambda) {
+                                                    const geometry::VertexPredictionPlan& plan, double lambda,
+                                                    uint32_t streams) {
   const uint32_t K = std::min(basis_count, pca.component_count());
   const uint32_t V = pca.vertex_count;
   QuantizedCoefficients out;
   out.basis_count = K;
+  out.streams = streams != 0 ? std::min(streams, geometry::kMaxStreams)
+                             : choose_stream_count(V, pca.frame_count, K);
+  const uint32_t S = out.streams;
   out.step = float(coefficient_step * pca.diagonal);
   if (!usable_step(out.step)) return make_error(ErrorCode::invalid_argument, "geometry: coefficient step not positive");
   if (plan.row_count != V || plan.entries.size() != V)
@@ -240,8 +254,9 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     int32_t* row = q + size_t(entry.row) * K;
     const double* x = &target[size_t(entry.row) * K];
     uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
-    geometry::RowActivity own;
+    geometry::RowActivity own_of_stream[geometry::kMaxStreams];
     for (uint32_t k = 0; k < K; ++k) {
+      geometry::RowActivity& own = own_of_stream[k % S];
       const int context = neighbourhood.context(k, own);
       const int64_t prediction = geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, out.weights[k]);
       const double low = std::floor(x[k]);
@@ -265,16 +280,20 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
                                    const geometry::VertexPredictionPlan& plan) {
   const uint32_t K = basis.basis_count;
   const size_t values = size_t(pca.frame_count) * 3;
-  entropy::RangeEncoder encoder;
-  geometry::encode_temporal_vector(encoder, basis.mean, basis.predictors[0], basis.shifts[0]);
+  const geometry::StreamLayout layout{K > 0 ? std::max(1u, std::min(coefficients.streams, geometry::kMaxStreams)) : 1u};
+  const uint32_t S = layout.streams;
+  std::vector<entropy::RangeEncoder> encoders(S);
+  geometry::encode_temporal_vector(encoders[layout.stream_of_temporal(0)], basis.mean, basis.predictors[0],
+                                   basis.shifts[0]);
   for (uint32_t k = 0; k < K; ++k)
-    geometry::encode_temporal_vector(encoder,
+    geometry::encode_temporal_vector(encoders[layout.stream_of_temporal(k + 1)],
                                      std::span<const int32_t>(&basis.basis[size_t(k) * values], values),
                                      basis.predictors[k + 1], basis.shifts[k + 1]);
   if (K > 0) {
     std::vector<geometry::ResidualModel> models(size_t(geometry::kPredictionContexts) * K);
     std::vector<uint8_t> magnitudes(size_t(pca.vertex_count) * K, 0);
-    geometry::EncoderSink sink{encoder};
+    std::vector<geometry::EncoderSink> sinks;
+    for (entropy::RangeEncoder& encoder : encoders) sinks.push_back({encoder});
     const int32_t* q = coefficients.values.data();
     for (const geometry::VertexPrediction& entry : plan.entries) {
       geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
@@ -282,22 +301,25 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
                                                           geometry::reference_count(entry.kind));
       const int32_t* row = q + size_t(entry.row) * K;
       uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
-      geometry::RowActivity own;
+      geometry::RowActivity own_of_stream[geometry::kMaxStreams];
       for (uint32_t k = 0; k < K; ++k) {
+        const uint32_t s = layout.stream_of_coefficient(k);
         const int32_t residual =
             int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]));
-        geometry::code_residual(sink, context_models[k], neighbourhood.context(k, own), residual,
+        geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s]), residual,
                                 coefficients.shifts[k]);
         row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
-        own.add(row_magnitude[k]);
+        own_of_stream[s].add(row_magnitude[k]);
       }
     }
   }
-  std::vector<uint8_t> payload = encoder.finish();
+  std::vector<std::vector<uint8_t>> streams(S);
+  for (uint32_t s = 0; s < S; ++s) streams[s] = encoders[s].finish();
 
-  std::vector<uint8_t> out(geometry::header_bytes(K));
+  std::vector<uint8_t> out(geometry::header_bytes(K, S));
   std::memcpy(out.data(), geometry::kMagic, 4);
   out[4] = geometry::kVersion;
+  out[5] = uint8_t(S);
   geometry::write_u32(&out[8], pca.vertex_count);
   geometry::write_u32(&out[12], pca.frame_count);
   geometry::write_u32(&out[16], K);
@@ -306,7 +328,9 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   for (uint32_t k = 0; k < K; ++k) put_f32(out, geometry::kFixedHeaderBytes + 4 * size_t(k), basis.basis_steps[k]);
   for (uint32_t k = 0; k < K; ++k)
     out[geometry::kFixedHeaderBytes + 4 * size_t(K) + k] = uint8_t(coefficients.weights[k] | (coefficients.shifts[k] << 3));
-  out.insert(out.end(), payload.begin(), payload.end());
+  for (uint32_t s = 0; s + 1 < S; ++s)
+    geometry::write_u32(&out[geometry::kFixedHeaderBytes + 5 * size_t(K) + 4 * size_t(s)], uint32_t(streams[s].size()));
+  for (const std::vector<uint8_t>& stream : streams) out.insert(out.end(), stream.begin(), stream.end());
   return out;
 }
 

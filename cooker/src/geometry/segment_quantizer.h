@@ -42,7 +42,13 @@ struct QuantizedCoefficients {
   std::vector<int32_t> values;   // V x K, row-major, rows in input vertex order
   std::vector<uint8_t> weights;  // K: parallelogram weight per coefficient (vertex_prediction.h)
   std::vector<uint8_t> shifts;   // K: residual shift per coefficient (residual_coding.h)
+  uint32_t streams = 1;          // independent coder streams (geometry_format.h StreamLayout)
 };
+
+// How many independent streams a segment is coded in: one for small segments (each stream costs
+// ~9 bytes and splits the row contexts), up to geometry::kMaxStreams for large ones, where the
+// decoder runs them interleaved or on several threads.
+uint32_t choose_stream_count(uint32_t vertex_count, uint32_t frame_count, uint32_t basis_count);
 
 
 // Rate-distortion trade-off of the coefficient quantizer, in bits per squared step: each value is
@@ -62,12 +68,13 @@ inline constexpr double kCoefficientLambda = 10.0;
 Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
                                       double lambda = kCoefficientLambda,
                                       const std::vector<double>* coefficient_energy = nullptr);
+// `streams` 0: choose_stream_count.
 // Closed loop in coding order: every prediction uses the values already chosen, exactly what the
 // decoder will have, so the error of each value is below one step (half a step with lambda 0).
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
                                                     double coefficient_step,
                                                     const geometry::VertexPredictionPlan& plan,
-                                                    double lambda = kCoefficientLambda);
+                                                    double lambda = kCoefficientLambda, uint32_t streams = 0);
 
 std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
                                    const QuantizedCoefficients& coefficients,

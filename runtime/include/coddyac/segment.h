@@ -25,6 +25,15 @@ struct DecodedSegment {
   // `positions` must hold 3 * vertex_count floats. Uses only the first `basis_limit` bases
   // (all of them by default), which is how a cheaper, lower quality reconstruction is made.
   void reconstruct_frame(uint32_t frame, std::span<float> positions, uint32_t basis_limit = ~0u) const;
+
+  // Writes frames [first, first + count), frame-major: positions[(f - first) * 3 * vertex_count
+  // + 3 v + axis]. `positions` must hold count * 3 * vertex_count floats and first + count must not
+  // exceed frame_count; otherwise nothing is written and false is returned. The same positions as
+  // reconstruct_frame up to float summation order, several times faster per frame for runs of
+  // frames (the coefficients are reordered once for the whole run). Thread-safe: only reads the
+  // segment, so threads may reconstruct disjoint runs concurrently.
+  bool reconstruct_frames(uint32_t first, uint32_t count, std::span<float> positions,
+                          uint32_t basis_limit = ~0u) const;
 };
 
 }  // namespace coddyac

@@ -42,32 +42,6 @@ std::vector<uint8_t> RangeEncoder::finish() {
   return out;
 }
 
-// --- RangeDecoder -------------------------------------------------------------------------------
-
-void RangeDecoder::reset(std::span<const uint8_t> bytes) {
-  bytes_ = bytes;
-  position_ = 0;
-  overrun_bytes_ = 0;
-  corrupt_ = false;
-  range_ = 0xFFFFFFFFu;
-  code_ = 0;
-  // The encoder's first byte is always 0 (the initial cache); the next four fill the window.
-  if (next_byte() != 0) corrupt_ = true;
-  for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
-}
-
-uint32_t RangeDecoder::decode_direct_bits(int count) {
-  uint32_t value = 0;
-  for (int i = 0; i < count; ++i) {
-    range_ >>= 1;
-    uint32_t bit = code_ >= range_ ? 1u : 0u;
-    if (bit) code_ -= range_;
-    value = (value << 1) | bit;
-    normalize();
-  }
-  return value;
-}
-
 // --- Integer models -----------------------------------------------------------------------------
 
 namespace {

@@ -24,34 +24,42 @@ class BitModel {
  public:
   static constexpr int kPrecisionBits = 16;
 
-  uint32_t probability_of_zero() const {
-    uint32_t p = (uint32_t(fast_) + uint32_t(slow_)) >> 1;
-    if (p < kMinProbability) p = kMinProbability;
-    if (p > (1u << kPrecisionBits) - kMinProbability) p = (1u << kPrecisionBits) - kMinProbability;
-    return p;
-  }
+  // The estimates never leave [kFastFloor, 2^16 - kFastFloor] and [kSlowFloor, 2^16 -
+  // kSlowFloor] (an update moves by at least 1 until the shifted distance to the bound is 0), so
+  // the average stays within [kMinProbability, 2^16 - kMinProbability] without clamping.
+  uint32_t probability_of_zero() const { return (fast_ + slow_) >> 1; }
 
-  void update(int bit) {
-    if (bit) {
-      fast_ -= fast_ >> kFastShift;
-      slow_ -= slow_ >> kSlowShift;
-    } else {
-      fast_ += ((1u << kPrecisionBits) - fast_) >> kFastShift;
-      slow_ += ((1u << kPrecisionBits) - slow_) >> kSlowShift;
-    }
+  [[gnu::always_inline]] void update(int bit) { update_masked(0u - uint32_t(bit)); }
+  // `mask` is all ones for a 1 bit, zero for a 0 bit. Branch-free (a branch on the bit would
+  // mispredict as often as the bit is unpredictable; GCC turns ternaries into branches here).
+  // Each estimate moves by (target - p) >> shift, arithmetic: target 2^16 after a 0 is
+  // p + floor((2^16 - p) / 2^shift); target 2^shift - 1 after a 1 is exactly p - floor(p / 2^shift).
+  [[gnu::always_inline]] void update_masked(uint32_t mask) {
+    constexpr uint32_t kOne = 1u << kPrecisionBits;
+    const uint32_t fast_target = kOne + (mask & (kFastFloor - kOne));
+    const uint32_t slow_target = kOne + (mask & (kSlowFloor - kOne));
+    fast_ = uint32_t(int32_t(fast_) + (int32_t(fast_target - fast_) >> kFastShift));
+    slow_ = uint32_t(int32_t(slow_) + (int32_t(slow_target - slow_) >> kSlowShift));
   }
 
  private:
-  static constexpr uint32_t kMinProbability = 48;
   static constexpr int kFastShift = 4;
   static constexpr int kSlowShift = 7;
+  static constexpr uint32_t kFastFloor = (1u << kFastShift) - 1;  // 15
+  static constexpr uint32_t kSlowFloor = (1u << kSlowShift) - 1;  // 127
+
+ public:
+  // The most skewed probability a model reaches (see probability_of_zero), for bounds on counts.
+  static constexpr uint32_t kMinProbability = (kFastFloor + kSlowFloor) / 2;  // 71
+
+ private:
   uint32_t fast_ = 1u << (kPrecisionBits - 1);
   uint32_t slow_ = 1u << (kPrecisionBits - 1);
 };
 
 // An upper bound on the binary decisions that `bytes` of coded data can hold. The cheapest decision
-// costs -log2(1 - 48/65536) ~= 0.00106 bits (the most skewed probability a BitModel reaches), so a
-// byte holds fewer than 7,600 of them. Decoders compare declared counts against this before they
+// costs -log2(1 - 71/65536) ~= 0.00156 bits (BitModel::kMinProbability), so a byte holds fewer
+// than 5,200 of them (the bound keeps the margin of an earlier, looser floor of 48). Decoders compare declared counts against this before they
 // allocate: a count that passes is at most a few thousand times the input size.
 constexpr uint64_t max_decisions_in(size_t bytes) { return (uint64_t(bytes) + 8) * 8192; }
 
@@ -75,14 +83,50 @@ class RangeEncoder {
   std::vector<uint8_t> bytes_;
 };
 
+// The decoder is written for hot loops (every Coddyac decoder's inner loop is decode_bit): it is
+// inline everywhere (always_inline: GCC otherwise keeps it out of line in large callers), and the
+// decision selects with conditional moves instead of a branch (a decision close to 50/50 would
+// mispredict half the time). The state is a few scalars, so a caller that copies a decoder into a
+// local for a loop keeps it in registers. Copyable; it does not own the bytes.
 class RangeDecoder {
  public:
   RangeDecoder() = default;
   explicit RangeDecoder(std::span<const uint8_t> bytes) { reset(bytes); }
-  void reset(std::span<const uint8_t> bytes);
+  void reset(std::span<const uint8_t> bytes) {
+    data_ = bytes.data();
+    size_ = bytes.size();
+    position_ = 0;
+    overrun_bytes_ = 0;
+    corrupt_ = false;
+    range_ = 0xFFFFFFFFu;
+    code_ = 0;
+    // The encoder's first byte is always 0 (the initial cache); the next four fill the window.
+    if (next_byte() != 0) corrupt_ = true;
+    for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
+  }
 
-  int decode_bit(BitModel& model);
-  uint32_t decode_direct_bits(int count);
+  [[gnu::always_inline]] int decode_bit(BitModel& model) {
+    const uint32_t bound = (range_ >> BitModel::kPrecisionBits) * model.probability_of_zero();
+    const uint32_t bit = code_ >= bound ? 1u : 0u;
+    const uint32_t mask = 0u - bit;
+    code_ -= bound & mask;
+    range_ = bound + ((range_ - 2 * bound) & mask);  // bit 1: range - bound; bit 0: bound
+    model.update_masked(mask);
+    normalize();
+    return int(bit);
+  }
+  // Equiprobable bits, most significant first; count in [0, 32].
+  uint32_t decode_direct_bits(int count) {
+    uint32_t value = 0;
+    for (int i = 0; i < count; ++i) {
+      range_ >>= 1;
+      const uint32_t bit = code_ >= range_ ? 1u : 0u;
+      code_ -= range_ & (0u - bit);
+      value = (value << 1) | bit;
+      normalize();
+    }
+    return value;
+  }
 
   // True once the decoder needed bytes beyond its input: the stream is truncated or corrupt.
   bool overrun() const { return overrun_bytes_ > 0; }
@@ -95,7 +139,7 @@ class RangeDecoder {
 
  private:
   uint8_t next_byte() {
-    if (position_ < bytes_.size()) return bytes_[position_++];
+    if (position_ < size_) return data_[position_++];
     ++overrun_bytes_;
     return 0;
   }
@@ -107,7 +151,8 @@ class RangeDecoder {
   }
 
   static constexpr uint32_t kTop = 1u << 24;
-  std::span<const uint8_t> bytes_;
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
   size_t position_ = 0;
   size_t overrun_bytes_ = 0;
   bool corrupt_ = false;
@@ -128,22 +173,6 @@ inline void RangeEncoder::encode_bit(BitModel& model, int bit) {
     range_ <<= 8;
     shift_low();
   }
-}
-
-inline int RangeDecoder::decode_bit(BitModel& model) {
-  uint32_t bound = (range_ >> BitModel::kPrecisionBits) * model.probability_of_zero();
-  int bit;
-  if (code_ < bound) {
-    range_ = bound;
-    bit = 0;
-  } else {
-    code_ -= bound;
-    range_ -= bound;
-    bit = 1;
-  }
-  model.update(bit);
-  normalize();
-  return bit;
 }
 
 // A symbol of kBits bits, coded most significant bit first, each bit in the context of the bits

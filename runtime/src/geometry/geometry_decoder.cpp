@@ -9,6 +9,8 @@
 #include <cstring>
 #include <new>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 namespace coddyac {
@@ -26,42 +28,106 @@ float read_f32(const uint8_t* in) {
 
 bool valid_step(float step) { return std::isfinite(step) && step > 0.0f; }
 
-// The coefficient residuals in plan order. Flattened so that the range decoder's bit decoding is
-// inlined into this loop (the hot path of decoding).
+// One coefficient stream: its columns (coefficients k = s, s + S, ...) in its own arrays, so that
+// streams decoded on different threads never write the same cache line.
+struct CoefficientStream {
+  entropy::RangeDecoder decoder;
+  uint32_t columns = 0;
+  std::vector<int32_t> values;       // V x columns, quantized
+  std::vector<uint8_t> magnitudes;   // V x columns, residual magnitudes for the contexts
+  std::vector<uint8_t> weights, shifts;
+  std::vector<geometry::ResidualModel> models;  // kPredictionContexts x columns
+  std::vector<int64_t> predictions;
+  std::vector<uint32_t> sums;
+  bool out_of_memory = false;
+};
+
+// Everything of one row that depends only on earlier rows (no dependence on the coder): the
+// neighbours' magnitude sums and the predictions.
+[[gnu::always_inline]] inline void prepare_row(CoefficientStream& s, const geometry::VertexPrediction& entry,
+                                               const uint32_t* more_refs, uint32_t neighbours) {
+  geometry::ResidualNeighbourhood(s.magnitudes.data(), s.columns, entry.ref, neighbours).sums(s.columns, s.sums.data());
+  geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
+}
+
+// One value of a row: the residual from the stream's coder, the context from the row's earlier
+// residuals in this stream.
+[[gnu::always_inline]] inline void decode_value(entropy::RangeDecoder& decoder, CoefficientStream& s,
+                                                geometry::ResidualModel* models, uint32_t neighbours,
+                                                geometry::RowActivity& own, int32_t* row, uint8_t* row_magnitude,
+                                                uint32_t i) {
+  const int context = own.context(s.sums[i], neighbours);
+  const int32_t residual = geometry::decode_residual(decoder, models[i], context, s.shifts[i]);
+  int64_t value = s.predictions[i] + residual;
+  if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
+    decoder.mark_corrupt();
+    value = 0;
+  }
+  row[i] = int32_t(value);
+  row_magnitude[i] = geometry::context_magnitude(residual, s.shifts[i]);
+  own.add(row_magnitude[i]);
+}
+
+// The coefficient residuals of one stream in plan order. Flattened so that the range decoder's
+// bit decoding is inlined into this loop (the hot path of decoding); the decoder is a local copy
+// so that its state stays in registers.
 #if defined(__GNUC__)
 __attribute__((flatten))
 #endif
-void decode_coefficients(geometry::FastRangeDecoder& decoder, const geometry::VertexPredictionPlan& plan, uint32_t K,
-                         geometry::ResidualModel* models, const uint8_t* weights, const uint8_t* shifts, int32_t* q,
-                         uint8_t* magnitudes) {
+void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
+  entropy::RangeDecoder decoder = s.decoder;
   const uint32_t* more_refs = plan.more_refs.data();
-  std::vector<int64_t> predictions(K);
-  std::vector<uint32_t> sums(K);
   for (const geometry::VertexPrediction& entry : plan.entries) {
-    geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
+    geometry::ResidualModel* models = &s.models[size_t(geometry::prediction_context(entry.kind)) * s.columns];
     const uint32_t neighbours = geometry::reference_count(entry.kind);
-    // Everything that depends only on earlier rows first (no dependence on the coder: fast),
-    // then the serial residual decoding.
-    geometry::ResidualNeighbourhood(magnitudes, K, entry.ref, neighbours).sums(K, sums.data());
-    geometry::predict_row(entry, more_refs, q, K, weights, predictions.data());
-    int32_t* row = q + size_t(entry.row) * K;
-    uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
+    prepare_row(s, entry, more_refs, neighbours);
+    int32_t* row = &s.values[size_t(entry.row) * s.columns];
+    uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
     geometry::RowActivity own;
-    for (uint32_t k = 0; k < K; ++k) {
-      const int context = own.context(sums[k], neighbours);
-      const int32_t residual = geometry::decode_residual(decoder, context_models[k], context, shifts[k]);
-      int64_t value = predictions[k] + residual;
-      if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
-        decoder.mark_corrupt();
-        value = 0;
-      }
-      row[k] = int32_t(value);
-      row_magnitude[k] = geometry::context_magnitude(residual, shifts[k]);
-      own.add(row_magnitude[k]);
-    }
+    for (uint32_t i = 0; i < s.columns; ++i) decode_value(decoder, s, models, neighbours, own, row, row_magnitude, i);
     if (decoder.failed()) break;
   }
+  s.decoder = decoder;
 }
+
+// Decodes one stream: its temporal vectors (into the segment's mean and basis, disjoint ranges
+// per vector), then its coefficients. Streams share nothing, so workers run them concurrently.
+struct SegmentDecoder {
+  const geometry::VertexPredictionPlan& plan;
+  geometry::StreamLayout layout;
+  uint32_t K = 0;
+  size_t values = 0;  // 3F
+  float mean_step = 1.0f;
+  const float* basis_steps = nullptr;  // K
+  std::vector<CoefficientStream> streams;
+  DecodedSegment* segment = nullptr;
+
+  void decode_stream(uint32_t s) {
+    CoefficientStream& stream = streams[s];
+    std::vector<int32_t> q(values);
+    std::vector<uint8_t> magnitudes(values);
+    for (uint32_t j = s; j <= K && !stream.decoder.failed(); j += layout.streams) {
+      geometry::decode_temporal_vector(stream.decoder, q.data(), magnitudes.data(), values);
+      const float step = j == 0 ? mean_step : basis_steps[j - 1];
+      float* out = j == 0 ? segment->mean.data() : segment->basis.data() + size_t(j - 1) * values;
+      for (size_t i = 0; i < values; ++i) out[i] = geometry::dequantize(q[i], step);
+    }
+    if (stream.decoder.failed() || stream.columns == 0) return;
+    // The models (~1.8 KB per coefficient) only once the temporal vectors decoded: a truncated
+    // stream with a large declared K is refused before this allocation.
+    try {
+      stream.models.resize(size_t(geometry::kPredictionContexts) * stream.columns);
+    } catch (const std::bad_alloc&) {
+      stream.out_of_memory = true;
+      return;
+    }
+    decode_coefficients(stream, plan);
+  }
+};
+
+// Below this many coded values a segment decodes on the calling thread (a thread start costs
+// tens of microseconds).
+constexpr uint64_t kValuesPerExtraThread = 50000;
 
 }  // namespace
 
@@ -74,9 +140,13 @@ Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, 
   if (bytes[4] != geometry::kVersion)
     return make_error(ErrorCode::unsupported, "geometry: version " + std::to_string(bytes[4]) + " (expected " +
                                                   std::to_string(geometry::kVersion) + ")");
-  if (bytes[5] != 0 || bytes[6] != 0 || bytes[7] != 0)
+  if (bytes[5] == 0 || bytes[5] > geometry::kMaxStreams)
+    return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(bytes[5]) + " streams (1 to " +
+                                              std::to_string(geometry::kMaxStreams) + " allowed)");
+  if (bytes[6] != 0 || bytes[7] != 0)
     return make_error(ErrorCode::corrupt, "geometry: reserved header bytes are not zero");
   GeometryHeaderInfo info;
+  info.stream_count = bytes[5];
   info.vertex_count = geometry::read_u32(&bytes[8]);
   info.frame_count = geometry::read_u32(&bytes[12]);
   info.basis_count = geometry::read_u32(&bytes[16]);
@@ -122,87 +192,123 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   if (V != plan.row_count || plan.entries.size() != plan.row_count)
     return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(V) + " vertices, the connectivity has " +
                                               std::to_string(plan.row_count));
-  const size_t header_bytes = geometry::header_bytes(K);
+  const uint32_t S = info->stream_count;
+  const size_t header_bytes = geometry::header_bytes(K, S);
   if (bytes.size() < header_bytes)
     return make_error(ErrorCode::truncated, "geometry: " + std::to_string(bytes.size()) + " bytes, the header of " +
-                                                std::to_string(K) + " bases needs " + std::to_string(header_bytes));
+                                                std::to_string(K) + " bases and " + std::to_string(S) +
+                                                " streams needs " + std::to_string(header_bytes));
   const float coefficient_step = read_f32(&bytes[20]);
   const float mean_step = read_f32(&bytes[24]);
   if (!valid_step(coefficient_step) || !valid_step(mean_step))
     return make_error(ErrorCode::corrupt, "geometry: quantization step not a positive finite number");
-  for (uint32_t k = 0; k < K; ++k)
-    if (!valid_step(read_f32(&bytes[kFixedHeaderBytes + 4 * k])))
+  std::vector<float> basis_steps(K);
+  for (uint32_t k = 0; k < K; ++k) {
+    basis_steps[k] = read_f32(&bytes[kFixedHeaderBytes + 4 * k]);
+    if (!valid_step(basis_steps[k]))
       return make_error(ErrorCode::corrupt, "geometry: basis " + std::to_string(k) + " step not a positive finite number");
+  }
   const uint8_t* coding = &bytes[kFixedHeaderBytes + 4ull * K];
   for (uint32_t k = 0; k < K; ++k)
     if ((coding[k] & 7) > geometry::kMaxParallelogramWeight || (coding[k] >> 3) > geometry::kMaxShift)
       return make_error(ErrorCode::corrupt, "geometry: coefficient " + std::to_string(k) + " coding byte " +
                                                 std::to_string(coding[k]) + " out of range");
   const std::span<const uint8_t> payload = bytes.subspan(header_bytes);
+  // The streams' sizes, each within what is left.
+  std::vector<std::span<const uint8_t>> stream_bytes(S);
+  {
+    size_t offset = 0;
+    for (uint32_t s = 0; s + 1 < S; ++s) {
+      const uint32_t size = geometry::read_u32(&bytes[kFixedHeaderBytes + 5ull * K + 4ull * s]);
+      if (size > payload.size() - offset)
+        return make_error(ErrorCode::truncated, "geometry: stream " + std::to_string(s) + " of " +
+                                                    std::to_string(size) + " bytes, " +
+                                                    std::to_string(payload.size() - offset) + " left");
+      stream_bytes[s] = payload.subspan(offset, size);
+      offset += size;
+    }
+    stream_bytes[S - 1] = payload.subspan(offset);
+  }
   const size_t values = 3ull * F;
   const uint64_t decisions = uint64_t(values) * (K + 1) + uint64_t(V) * K;
-  if (decisions > (uint64_t(payload.size()) + 8) * geometry::kMaxDecisionsPerByte)
+  if (decisions > (uint64_t(payload.size()) + 8 * S) * geometry::kMaxDecisionsPerByte)
     return make_error(ErrorCode::truncated, "geometry: " + std::to_string(payload.size()) +
-                                                " payload bytes cannot hold " +
-                                                std::to_string(uint64_t(values) * (K + 1) + uint64_t(V) * K) + " values");
+                                                " payload bytes cannot hold " + std::to_string(decisions) + " values");
 
   DecodedSegment segment;
   segment.vertex_count = V;
   segment.frame_count = F;
   segment.basis_count = K;
-  std::vector<int32_t> quantized;
+  const geometry::StreamLayout layout{S};
+  SegmentDecoder decoder{plan, layout, K, values, mean_step, basis_steps.data(), {}, &segment};
   try {
     segment.mean.resize(values);
     segment.basis.resize(values * K);
     segment.coefficients.resize(size_t(V) * K);
-    quantized.resize(std::max(values, size_t(V) * K));
+    decoder.streams.resize(S);
+    for (uint32_t s = 0; s < S; ++s) {
+      CoefficientStream& stream = decoder.streams[s];
+      stream.decoder.reset(stream_bytes[s]);
+      stream.columns = layout.columns(s, K);
+      stream.values.assign(size_t(V) * stream.columns, 0);
+      stream.magnitudes.assign(size_t(V) * stream.columns, 0);
+      stream.predictions.resize(stream.columns);
+      stream.sums.resize(stream.columns);
+      stream.weights.resize(stream.columns);
+      stream.shifts.resize(stream.columns);
+      for (uint32_t i = 0; i < stream.columns; ++i) {
+        const uint8_t c = coding[layout.coefficient_of(s, i)];
+        stream.weights[i] = c & 7;
+        stream.shifts[i] = c >> 3;
+      }
+    }
   } catch (const std::bad_alloc&) {
     return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the decoded segment");
   }
 
-  geometry::FastRangeDecoder decoder(payload);
-  std::vector<uint8_t> magnitudes;  // context scratch: per value, then per row and k
-  try {
-    magnitudes.assign(std::max(values, size_t(V) * K), 0);
-  } catch (const std::bad_alloc&) {
-    return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the decoder's contexts");
-  }
-  {
-    std::span<int32_t> q(quantized.data(), values);
-    geometry::decode_temporal_vector(decoder, q, magnitudes.data());
-    for (size_t i = 0; i < values; ++i) segment.mean[i] = geometry::dequantize(q[i], mean_step);
-  }
-  for (uint32_t k = 0; k < K && !decoder.failed(); ++k) {
-    std::span<int32_t> q(quantized.data(), values);
-    geometry::decode_temporal_vector(decoder, q, magnitudes.data());
-    const float step = read_f32(&bytes[kFixedHeaderBytes + 4 * k]);
-    float* out = &segment.basis[size_t(k) * values];
-    for (size_t i = 0; i < values; ++i) out[i] = geometry::dequantize(q[i], step);
-  }
-  if (K > 0 && !decoder.failed()) {
-    std::vector<geometry::ResidualModel> models;
-    std::vector<uint8_t> weights(K), shifts(K);
+  // Streams spread over the workers (stream s on worker s % workers).
+  const uint64_t coded_values = uint64_t(values) * (K + 1) + uint64_t(V) * K;
+  uint32_t workers = std::max(1u, std::min<uint32_t>(limits.threads, S));
+  workers = uint32_t(std::min<uint64_t>(workers, std::max<uint64_t>(1, coded_values / kValuesPerExtraThread)));
+  auto run_worker = [&](uint32_t w) {
+    for (uint32_t s = w; s < S; s += workers) decoder.decode_stream(s);
+  };
+  if (workers > 1) {
+    std::vector<std::thread> pool;
     try {
-      models.resize(size_t(geometry::kPredictionContexts) * K);
-    } catch (const std::bad_alloc&) {
-      return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the coefficient models");
+      for (uint32_t w = 1; w < workers; ++w) pool.emplace_back(run_worker, w);
+    } catch (const std::system_error&) {
+      // No thread to be had: what the missing workers would decode runs here (same result).
     }
-    for (uint32_t k = 0; k < K; ++k) {
-      weights[k] = coding[k] & 7;
-      shifts[k] = coding[k] >> 3;
-    }
-    std::fill(magnitudes.begin(), magnitudes.end(), uint8_t(0));
-    decode_coefficients(decoder, plan, K, models.data(), weights.data(), shifts.data(), quantized.data(),
-                        magnitudes.data());
-    for (size_t i = 0; i < size_t(V) * K; ++i)
-      segment.coefficients[i] = geometry::dequantize(quantized[i], coefficient_step);
+    for (uint32_t s = 0; s < S; ++s)
+      if (s % workers == 0 || s % workers > pool.size()) decoder.decode_stream(s);
+    for (std::thread& t : pool) t.join();
+  } else {
+    run_worker(0);
   }
-  if (decoder.overrun()) return make_error(ErrorCode::truncated, "geometry: payload ends before its values");
-  if (decoder.failed()) return make_error(ErrorCode::corrupt, "geometry: impossible value in the payload");
-  // The decoder reads exactly the bytes the encoder wrote: anything else is a damaged stream.
-  if (decoder.bytes_consumed() != payload.size())
-    return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(payload.size() - decoder.bytes_consumed()) +
-                                              " bytes after the payload");
+
+  for (uint32_t s = 0; s < S; ++s) {
+    const entropy::RangeDecoder& d = decoder.streams[s].decoder;
+    if (decoder.streams[s].out_of_memory)
+      return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the coefficient models");
+    if (d.overrun())
+      return make_error(ErrorCode::truncated, "geometry: stream " + std::to_string(s) + " ends before its values");
+    if (d.failed())
+      return make_error(ErrorCode::corrupt, "geometry: impossible value in stream " + std::to_string(s));
+    // The decoder reads exactly the bytes the encoder wrote: anything else is a damaged stream.
+    if (d.bytes_consumed() != stream_bytes[s].size())
+      return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(stream_bytes[s].size() - d.bytes_consumed()) +
+                                                " bytes after stream " + std::to_string(s));
+  }
+  // Back to the host layout, row by row (rows are contiguous in the output).
+  for (uint32_t v = 0; v < V; ++v) {
+    float* out = segment.coefficients.data() + size_t(v) * K;
+    for (uint32_t s = 0; s < S; ++s) {
+      const CoefficientStream& stream = decoder.streams[s];
+      const int32_t* q = stream.values.data() + size_t(v) * stream.columns;
+      for (uint32_t i = 0; i < stream.columns; ++i) out[i * S + s] = geometry::dequantize(q[i], coefficient_step);
+    }
+  }
   return segment;
 }
 

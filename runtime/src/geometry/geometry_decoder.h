@@ -16,11 +16,18 @@ struct GeometryLimits {
   uint32_t max_frames = 1u << 16;
   uint32_t max_bases = 1024;
   uint64_t max_decoded_bytes = 1ull << 31;  // coefficients + basis + mean, as floats
+  // Not a limit but the decoder's one option: how many threads may decode the segment's
+  // independent streams (one stream per thread, so at most the header's stream count is used;
+  // large segments have 2). Small segments always decode on the calling thread. The result is
+  // identical for every value.
+  uint32_t threads = 1;
 };
 
 // Decodes one segment's geometry; `connectivity` is the asset's decoded connectivity (the
 // coefficients are predicted along its traversal). Rows of the result are in input vertex order.
 // Safe for untrusted input: counts are checked against the bytes and limits before allocating.
+// Thread-safe (no shared state); with limits.threads > 1 it starts worker threads and joins them
+// before returning.
 Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const DecodedConnectivity& connectivity,
                                        const GeometryLimits& limits = {});
 
@@ -34,6 +41,7 @@ struct GeometryHeaderInfo {
   uint32_t vertex_count = 0;
   uint32_t frame_count = 0;
   uint32_t basis_count = 0;
+  uint32_t stream_count = 0;
 };
 Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, const GeometryLimits& limits = {});
 

@@ -2,7 +2,7 @@
 //
 // Layout (little endian):
 //   0  'C' 'D' 'Y' 'G'            magic
-//   4  u8 version (2), 3 bytes 0
+//   4  u8 version (3), u8 stream count S (1..kMaxStreams), 2 bytes 0
 //   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
 //  12  u32 frame_count F           (>= 1)
 //  16  u32 basis_count K           (<= min(V, 3F))
@@ -11,16 +11,19 @@
 //  28  K x f32 basis_step[k]       (the basis has unit RMS per frame: |b_k|^2 = F)
 //  28 + 4K: K x u8 coding[k]    (parallelogram weight of coefficient k in bits 0-2, <= 4, see
 //                                 vertex_prediction.h; its residual shift in bits 3-7, <= 24)
-//  28 + 5K: one range coded payload:
-//     mean:  temporal predictor (2 bits), 5-bit shift, then 3F residuals (residual_coding.h, one model)
-//     basis: for each k the same (one model per k)
-//     coefficients: rows in VertexPredictionPlan order, K residuals per row (residual_coding.h),
-//        the model chosen by (prediction context, k), its context by the neighbourhood activity
+//  28 + 5K: (S - 1) x u32: the byte sizes of streams 0 .. S-2 (the last one takes the rest)
+//  28 + 5K + 4(S - 1): S independent range coded streams. Stream s holds
+//     the temporal vectors j = s, s + S, ... (j = 0 the mean, j = k + 1 basis k), each: temporal
+//        predictor (2 bits), 5-bit shift, then 3F residuals (residual_coding.h, one fresh model);
+//     then the coefficients k = s, s + S, ...: rows in VertexPredictionPlan order, the stream's
+//        residuals of each row (residual_coding.h), the model chosen by (prediction context, k),
+//        its context by the neighbourhood activity and by the row's earlier residuals *in this
+//        stream* (StreamLayout).
+// The streams share nothing (models, contexts, bytes): a decoder may run them on several threads.
 // All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step.
 #pragma once
 
 #include "entropy/range_coder.h"
-#include "geometry/fast_range_decoder.h"
 #include "geometry/residual_coding.h"
 
 #include <cstddef>
@@ -30,9 +33,24 @@
 namespace coddyac::geometry {
 
 inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
-inline constexpr uint8_t kVersion = 2;
+inline constexpr uint8_t kVersion = 3;
 inline constexpr size_t kFixedHeaderBytes = 28;
-inline constexpr size_t header_bytes(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
+inline constexpr uint32_t kMaxStreams = 4;
+inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams) {
+  return kFixedHeaderBytes + 5 * size_t(basis_count) + 4 * size_t(streams - 1);
+}
+
+// Which stream codes what: coefficient k is column k / S of stream k % S; temporal vector j
+// (0 the mean, k + 1 basis k) is in stream j % S.
+struct StreamLayout {
+  uint32_t streams = 1;  // S, 1..kMaxStreams
+  uint32_t stream_of_coefficient(uint32_t k) const { return k % streams; }
+  uint32_t column_of_coefficient(uint32_t k) const { return k / streams; }
+  uint32_t coefficient_of(uint32_t stream, uint32_t column) const { return column * streams + stream; }
+  // Coefficients (columns) in stream s when there are K.
+  uint32_t columns(uint32_t stream, uint32_t K) const { return K > stream ? (K - stream + streams - 1) / streams : 0; }
+  uint32_t stream_of_temporal(uint32_t j) const { return j % streams; }
+};
 // Quantized values stay within +-2^28. Coefficient predictions (at most three terms) stay within
 // +-3 * 2^28, temporal ones are clamped to +-2^28: residuals stay below 2^30 in magnitude.
 inline constexpr int32_t kMaxQuantized = 1 << 28;
@@ -82,9 +100,10 @@ inline int temporal_context(const uint8_t* magnitudes, size_t i);
 void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int32_t> values,
                             TemporalPredictor predictor, int shift);
 
-// Decodes one temporal vector into `values`; `magnitudes` is scratch of values.size() bytes.
-// Marks the decoder corrupt on values beyond kMaxQuantized or a shift beyond kMaxShift.
-void decode_temporal_vector(FastRangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes);
+// Decodes one temporal vector of `count` values into `values`; `magnitudes` is scratch of
+// `count` bytes. Marks the decoder corrupt on values beyond kMaxQuantized or a shift beyond
+// kMaxShift.
+void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes, size_t count);
 
 inline int temporal_context(const uint8_t* magnitudes, size_t i) {
   const uint32_t earlier = i >= 3 ? magnitudes[i - 3] : 0;

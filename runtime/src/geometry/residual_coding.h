@@ -116,9 +116,7 @@ struct EncoderSink {
 
 // Decodes one residual (shift <= kMaxShift); marks the decoder corrupt on a code no encoder
 // writes (a magnitude beyond 2^30).
-// Decoder: entropy::RangeDecoder or geometry::FastRangeDecoder (the same bitstream).
-template <class Decoder>
-[[gnu::always_inline]] inline int32_t decode_residual(Decoder& decoder, ResidualModel& m, int context, int shift) {
+[[gnu::always_inline]] inline int32_t decode_residual(entropy::RangeDecoder& decoder, ResidualModel& m, int context, int shift) {
   uint32_t high = 0;
   if (decoder.decode_bit(m.zero[context])) {
     high = 1;

@@ -270,6 +270,19 @@ void reconstruct_frames(const DecodedSegment& segment, uint32_t first, uint32_t 
 
 }  // namespace geometry
 
+bool DecodedSegment::reconstruct_frames(uint32_t first, uint32_t count, std::span<float> positions,
+                                        uint32_t basis_limit) const {
+  const size_t frame_floats = size_t(vertex_count) * 3;
+  if (uint64_t(first) + count > frame_count || positions.size() / std::max<size_t>(frame_floats, 1) < count)
+    return false;
+  const size_t values = size_t(frame_count) * 3;
+  if (coefficients.size() < size_t(vertex_count) * basis_count || basis.size() < values * basis_count ||
+      mean.size() < values)
+    return false;
+  geometry::reconstruct_frames(*this, first, count, positions, basis_limit);
+  return true;
+}
+
 void DecodedSegment::reconstruct_frame(uint32_t frame, std::span<float> positions, uint32_t basis_limit) const {
   assert(frame < frame_count && positions.size() >= size_t(vertex_count) * 3);
   if (frame >= frame_count || positions.size() < size_t(vertex_count) * 3) return;

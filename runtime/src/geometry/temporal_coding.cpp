@@ -19,21 +19,29 @@ void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int3
   }
 }
 
-// Flattened: the range decoder's bit decoding inlined into the loop.
-#if defined(__GNUC__)
-__attribute__((flatten))
-#endif
-void decode_temporal_vector(FastRangeDecoder& decoder, std::span<int32_t> values, uint8_t* magnitudes) {
-  const TemporalPredictor predictor = TemporalPredictor(decoder.decode_direct_bits(2));
-  const int shift = int(decoder.decode_direct_bits(kShiftBits));
-  if (shift > kMaxShift) {
-    decoder.mark_corrupt();
-    return;
-  }
+namespace {
+
+// One vector being decoded: its stream (a local copy, so that its state stays in registers),
+// model, predictor and shift.
+struct TemporalLane {
+  entropy::RangeDecoder decoder;
+  int32_t* values;
+  uint8_t* magnitudes;
+  TemporalPredictor predictor = TemporalPredictor::previous;
+  int shift = 0;
   ResidualModel model;
-  for (size_t i = 0; i < values.size(); ++i) {
+
+  TemporalLane(entropy::RangeDecoder& source, int32_t* v, uint8_t* m) : decoder(source), values(v), magnitudes(m) {
+    predictor = TemporalPredictor(decoder.decode_direct_bits(2));
+    shift = int(decoder.decode_direct_bits(kShiftBits));
+    if (shift > kMaxShift) {
+      decoder.mark_corrupt();
+      shift = 0;
+    }
+  }
+  [[gnu::always_inline]] void step(size_t i) {
     const int32_t r = decode_residual(decoder, model, temporal_context(magnitudes, i), shift);
-    int64_t value = predict_in_time(values.data(), i, predictor) + r;
+    int64_t value = predict_in_time(values, i, predictor) + r;
     if (value > kMaxQuantized || value < -kMaxQuantized) {
       decoder.mark_corrupt();
       value = 0;
@@ -41,6 +49,18 @@ void decode_temporal_vector(FastRangeDecoder& decoder, std::span<int32_t> values
     values[i] = int32_t(value);
     magnitudes[i] = context_magnitude(r, shift);
   }
+};
+
+}  // namespace
+
+// Flattened: the range decoder's bit decoding inlined into the loop.
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
+void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes, size_t count) {
+  TemporalLane lane(decoder, values, magnitudes);
+  for (size_t i = 0; i < count && !lane.decoder.failed(); ++i) lane.step(i);
+  decoder = lane.decoder;
 }
 
 }  // namespace coddyac::geometry

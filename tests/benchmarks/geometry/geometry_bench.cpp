@@ -7,7 +7,8 @@
 // Prints, per sequence and KG error target: chosen K and steps, geometry and connectivity bytes,
 // bits per vertex per frame (geometry alone and with the connectivity), the measured KG error,
 // the encode time with 2 threads (wall, and process CPU time), and the full decode time per
-// vertex-frame (decode_geometry + reconstruct_frame of every frame, thread CPU time, best of 7).
+// vertex-frame (decode_geometry + DecodedSegment::reconstruct_frames of every frame, thread CPU
+// time, best of 7; and with 2 threads, wall time).
 #include <coddyac/connectivity.h>
 #include <coddyac/cooker/connectivity_encoder.h>
 #include <coddyac/cooker/geometry_encoder.h>
@@ -27,6 +28,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -133,7 +135,7 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
               seq.name.c_str(), seq.vertex_count, seq.frame_count, seq.triangles.size() / 3, real->bytes,
               connectivity_bits / vertex_frames);
   std::printf("  target%%     K    D (rel)     Q (rel)   geom bytes  conn bytes  bpfv geom  bpfv total    KG%%  "
-              "encode s (cpu s)  decode ns/vf (entropy + reconstruct all frames; reconstruct_frame each)\n");
+              "encode s (cpu s)  decode ns/vf 1 thread (entropy + reconstruct all frames; reconstruct_frame each)  2 threads (wall)\n");
   auto plan = geometry::build_vertex_prediction(connectivity);
   if (!plan) return;
   for (double target : targets) {
@@ -165,7 +167,7 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
         return;
       }
       double t1 = thread_seconds();
-      geometry::reconstruct_frames(*decoded, 0, seq.frame_count, all);
+      decoded->reconstruct_frames(0, seq.frame_count, all);
       double t2 = thread_seconds();
       for (uint32_t f = 0; f < seq.frame_count; ++f) decoded->reconstruct_frame(f, out);
       double t3 = thread_seconds();
@@ -174,13 +176,32 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
       best_per_frame = std::min(best_per_frame, t3 - t2);
     }
     const double best = best_decode + best_reconstruct;
+    // Two threads: decode_geometry with threads = 2 (a thread per stream), then the frames split
+    // in two halves reconstructed concurrently. Wall time (best of the runs): on a shared machine
+    // this is the noisiest number.
+    double best_two = 1e30;
+    for (int r = 0; r < reps; ++r) {
+      auto t0 = std::chrono::steady_clock::now();
+      GeometryLimits limits;
+      limits.threads = 2;
+      auto decoded = decode_geometry(encoded->bytes, *plan, limits);
+      if (!decoded) return;
+      const uint32_t half = seq.frame_count / 2;
+      std::thread second([&] {
+        decoded->reconstruct_frames(half, seq.frame_count - half,
+                                    std::span<float>(all).subspan(size_t(half) * seq.vertex_count * 3));
+      });
+      decoded->reconstruct_frames(0, half, all);
+      second.join();
+      best_two = std::min(best_two, seconds_since(t0));
+    }
     const double bits = 8.0 * double(encoded->bytes.size());
-    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %10zu  %10zu  %9.3f  %10.3f  %6.3f  %7.3f (%6.3f)  %8.2f (%.2f + %.2f; per frame %.2f)\n",
+    std::printf("  %6.2f  %4u  %10.3e  %10.3e  %10zu  %10zu  %9.3f  %10.3f  %6.3f  %7.3f (%6.3f)  %8.2f (%.2f + %.2f; per frame %.2f)  %6.2f\n",
                 target, encoded->params.basis_count, encoded->params.coefficient_step, encoded->params.basis_step,
                 encoded->bytes.size(), real->bytes, bits / vertex_frames, (bits + connectivity_bits) / vertex_frames,
                 encoded->kg_error_percent, encode_s, encode_cpu, best * 1e9 / vertex_frames,
                 best_decode * 1e9 / vertex_frames, best_reconstruct * 1e9 / vertex_frames,
-                best_per_frame * 1e9 / vertex_frames);
+                best_per_frame * 1e9 / vertex_frames, best_two * 1e9 / vertex_frames);
     std::fflush(stdout);
   }
 }
