@@ -4,11 +4,13 @@
 #include "allocation_counter.h"
 #include "small_asset.h"
 
+#include "connectivity/connectivity_format.h"
 #include "geometry/geometry_decoder.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <optional>
 #include <tuple>
 
 namespace coddyac {
@@ -157,8 +159,9 @@ TEST(HostileCounts, TopologyCountsComparedWithMeshBeforeDecoding) {
 
 std::vector<uint8_t> connectivity_header(uint32_t vertices, uint32_t triangles, uint32_t degenerate, size_t payload) {
   std::vector<uint8_t> bytes(16 + payload, 0x55);
-  const uint8_t magic[4] = {'E', 'B', 'K', 1};
-  std::memcpy(bytes.data(), magic, 4);
+  // The current version, so that the counts (not the version byte) are what gets refused.
+  std::memcpy(bytes.data(), connectivity::kMagic, 3);
+  bytes[3] = connectivity::kVersion;
   fuzz::store_u32(bytes.data() + 4, vertices);
   fuzz::store_u32(bytes.data() + 8, triangles);
   fuzz::store_u32(bytes.data() + 12, degenerate);
@@ -173,10 +176,13 @@ TEST(HostileCounts, ConnectivityStreamClaimingHugeCounts) {
        {std::tuple{limits.max_vertices, limits.max_triangles, 0u}, std::tuple{0xFFFFFFFFu, 0xFFFFFFFFu, 0xFFFFFFFFu},
         std::tuple{3u, 1u, limits.max_triangles}, std::tuple{limits.max_vertices, 1000000u, 0u}}) {
     const std::vector<uint8_t> bytes = connectivity_header(vertices, triangles, degenerate, 32);
-    bool ok = true;
-    const test::AllocationStats stats =
-        test::measure_allocations([&] { ok = decode_connectivity(bytes, limits).ok(); });
-    EXPECT_FALSE(ok) << vertices << " " << triangles << " " << degenerate;
+    std::optional<Error> error;
+    const test::AllocationStats stats = test::measure_allocations([&] {
+      auto decoded = decode_connectivity(bytes, limits);
+      if (!decoded) error = decoded.error();
+    });
+    ASSERT_TRUE(error.has_value()) << vertices << " " << triangles << " " << degenerate;
+    EXPECT_NE(error->code, ErrorCode::unsupported) << error->describe();
     EXPECT_LT(stats.total_bytes, kSmallAllocation) << vertices << " vertices, " << triangles << " triangles, "
                                                    << degenerate << " degenerate: allocated " << stats.total_bytes;
   }
