@@ -39,11 +39,9 @@ inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_
   // 2 * sum / neighbours without a division (exact for sums of up to three bytes).
   static constexpr uint32_t kTwiceReciprocal[4] = {0, 2u << 16, 1u << 16, 21846};
   uint32_t s = neighbours ? ((neighbour_sum * kTwiceReciprocal[neighbours & 3]) >> 16) + own : 2 * own + 2;
-  if (s == 0) return 0;
-  if (s <= 2) return 1;
-  if (s <= 5) return 2;
-  if (s <= 12) return 3;
-  return 4;
+  // Buckets 0 | 1-2 | 3-5 | 6-12 | 13+ as a sum of comparisons: no data-dependent branch (the
+  // context changes value to value, a branch on it would mispredict).
+  return int(s > 0) + int(s > 2) + int(s > 5) + int(s > 12);
 }
 
 // The part of a coefficient's context that comes from the row itself: the mean of the previous
