@@ -18,9 +18,13 @@ Result<std::vector<float>> reconstruct_clip_cpu(const Asset& asset, const Topolo
     auto segment = asset.decode_segment(s, topology);
     if (!segment) return segment.error();
     const SegmentInfo& segment_info = asset.segments()[s];
-    for (uint32_t f = 0; f < segment_info.frame_count; ++f) {
-      std::span<float> out(frames.data() + size_t(segment_info.first_frame + f) * frame_floats, frame_floats);
-      CODDYAC_TRY(reconstruct_vertex_positions(*segment, f, out));
+    if (uint64_t(segment_info.first_frame) + segment->frame_count > info.frame_count) {
+      return make_error(ErrorCode::corrupt, "segment " + std::to_string(s) + " runs past the end of its clip");
+    }
+    std::span<float> out(frames.data() + size_t(segment_info.first_frame) * frame_floats,
+                         size_t(segment->frame_count) * frame_floats);
+    if (!segment->reconstruct_frames(0, segment->frame_count, out)) {
+      return make_error(ErrorCode::internal, "segment " + std::to_string(s) + ": reconstruction refused its arrays");
     }
   }
   return frames;

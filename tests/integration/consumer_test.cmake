@@ -12,6 +12,13 @@
 #   [-DCXX_FLAGS=<flags the main build's libraries need, e.g. its sanitizers>]
 cmake_minimum_required(VERSION 3.25)
 include("${CMAKE_CURRENT_LIST_DIR}/integration_common.cmake")
+
+# A change made right after a build can get the same file-system timestamp as the outputs that
+# build wrote (coarse timestamp granularity), and then looks like no change: wait a little first.
+function(settle_clock)
+  execute_process(COMMAND "${CMAKE_COMMAND}" -E sleep 1.1)
+endfunction()
+
 require_vars(PREFIX SOURCE_DIR WORK NINJA CXX)
 
 set(_bin "${PREFIX}/bin")
@@ -93,6 +100,7 @@ expect_direct_cooks("--error;0.5")
 list(GET _assets 0 _first)
 file(GLOB _frames "${_first}/*.obj")
 list(GET _frames 0 _frame)
+settle_clock()
 file(TOUCH "${_frame}")
 dry_run(_out)
 count_matches(_cooks "Cooking [^\n]*\\.cmp" "${_out}")
@@ -103,6 +111,7 @@ run("${NINJA}" -C "${_build}")
 # A new frame in the folder: CMake re-runs (the folder is a configure dependency), the new frame
 # becomes an input and flag.cmp is re-cooked, the other asset is not.
 list(GET _frames -1 _last_frame)
+settle_clock()
 file(COPY_FILE "${_last_frame}" "${_first}/0024.obj")
 run("${NINJA}" -C "${_build}")
 count_matches(_cooks "Cooking [^\n]*\\.cmp" "${RUN_OUTPUT}")
@@ -113,6 +122,7 @@ endif()
 file(GLOB _buffers "${WORK}/assets/gltf/*.bin")
 if(_buffers)
   list(GET _buffers 0 _buffer)
+  settle_clock()
   file(TOUCH "${_buffer}")
   dry_run(_out)
   count_matches(_cooks "Cooking [^\n]*\\.cmp" "${_out}")

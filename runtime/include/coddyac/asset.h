@@ -137,12 +137,19 @@ class Asset {
 };
 
 // CPU reconstruction of one frame of a decoded segment (frame < segment.frame_count), in welded
-// vertex order: `positions` holds 3 * segment.vertex_count floats. Same formula as segment.h.
+// vertex order: `positions` holds 3 * segment.vertex_count floats. DecodedSegment::reconstruct_frame
+// with its arguments and the segment's array sizes checked (an error instead of a bad access).
 Result<void> reconstruct_vertex_positions(const DecodedSegment& segment, uint32_t frame, std::span<float> positions);
 
 // The same frame in source vertex order (the order the tools read and write frames in):
 // `positions` holds 3 * topology.source_vertex_count() floats. `topology` is the segment's asset's.
 Result<void> reconstruct_source_positions(const Topology& topology, const DecodedSegment& segment, uint32_t frame,
                                           std::span<float> positions);
+
+// Frames [first, first + count) of the segment in source vertex order, frame-major:
+// `positions` holds count * 3 * topology.source_vertex_count() floats. Uses the batched
+// DecodedSegment::reconstruct_frames, several times faster per frame than frame by frame.
+Result<void> reconstruct_source_frames(const Topology& topology, const DecodedSegment& segment, uint32_t first,
+                                       uint32_t count, std::span<float> positions);
 
 }  // namespace coddyac

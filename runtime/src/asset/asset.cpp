@@ -281,43 +281,60 @@ Result<DecodedSegment> Asset::decode_segment(uint32_t segment, const Topology& t
   return decoded;
 }
 
+namespace {
+
+// The segment's arrays have the sizes its counts imply (DecodedSegment is a plain struct that a
+// caller may have filled in).
+Result<void> check_segment_arrays(const DecodedSegment& segment) {
+  const size_t K = segment.basis_count, F = segment.frame_count;
+  if (segment.coefficients.size() != size_t(segment.vertex_count) * K || segment.basis.size() != K * 3 * F ||
+      segment.mean.size() != 3 * F) {
+    return make_error(ErrorCode::invalid_argument, "segment arrays do not match its counts");
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<void> reconstruct_vertex_positions(const DecodedSegment& segment, uint32_t frame, std::span<float> positions) {
   if (frame >= segment.frame_count) return make_error(ErrorCode::invalid_argument, "frame outside the segment");
   if (positions.size() != size_t(segment.vertex_count) * 3) {
     return make_error(ErrorCode::invalid_argument, "positions must hold 3 floats per vertex");
   }
-  const uint32_t K = segment.basis_count;
-  const size_t row = size_t(segment.frame_count) * 3;
-  // This frame's column of the basis, gathered once: 3 floats per basis vector.
-  std::vector<float> basis_at_frame(size_t(K) * 3);
-  for (uint32_t k = 0; k < K; ++k) {
-    for (int a = 0; a < 3; ++a) basis_at_frame[k * 3 + a] = segment.basis[k * row + size_t(frame) * 3 + a];
+  CODDYAC_TRY(check_segment_arrays(segment));
+  segment.reconstruct_frame(frame, positions);
+  return {};
+}
+
+Result<void> reconstruct_source_frames(const Topology& topology, const DecodedSegment& segment, uint32_t first,
+                                       uint32_t count, std::span<float> positions) {
+  const size_t source_floats = size_t(topology.source_vertex_count()) * 3;
+  if (positions.size() != size_t(count) * source_floats) {
+    return make_error(ErrorCode::invalid_argument, "positions must hold 3 floats per source vertex and frame");
   }
-  const float* mean = segment.mean.data() + size_t(frame) * 3;
-  for (uint32_t v = 0; v < segment.vertex_count; ++v) {
-    const float* coefficients = segment.coefficients.data() + size_t(v) * K;
-    float p[3] = {mean[0], mean[1], mean[2]};
-    for (uint32_t k = 0; k < K; ++k) {
-      for (int a = 0; a < 3; ++a) p[a] += coefficients[k] * basis_at_frame[k * 3 + a];
+  if (segment.vertex_count != topology.vertex_count) return make_error(ErrorCode::invalid_argument, "segment is not the topology's");
+  if (uint64_t(first) + count > segment.frame_count) return make_error(ErrorCode::invalid_argument, "frames outside the segment");
+  CODDYAC_TRY(check_segment_arrays(segment));
+  const size_t welded_floats = size_t(segment.vertex_count) * 3;
+  std::vector<float> welded(size_t(count) * welded_floats);
+  if (!segment.reconstruct_frames(first, count, welded)) {
+    return make_error(ErrorCode::internal, "batched reconstruction refused a checked segment");
+  }
+  std::vector<uint32_t> source_vertex(topology.source_vertex_count());
+  for (uint32_t s = 0; s < source_vertex.size(); ++s) source_vertex[s] = topology.render_to_vertex[topology.source_to_render[s]];
+  for (uint32_t f = 0; f < count; ++f) {
+    const float* from = welded.data() + f * welded_floats;
+    float* to = positions.data() + f * source_floats;
+    for (uint32_t s = 0; s < source_vertex.size(); ++s) {
+      for (int a = 0; a < 3; ++a) to[size_t(s) * 3 + a] = from[size_t(source_vertex[s]) * 3 + a];
     }
-    for (int a = 0; a < 3; ++a) positions[size_t(v) * 3 + a] = p[a];
   }
   return {};
 }
 
 Result<void> reconstruct_source_positions(const Topology& topology, const DecodedSegment& segment, uint32_t frame,
                                           std::span<float> positions) {
-  if (positions.size() != size_t(topology.source_vertex_count()) * 3) {
-    return make_error(ErrorCode::invalid_argument, "positions must hold 3 floats per source vertex");
-  }
-  if (segment.vertex_count != topology.vertex_count) return make_error(ErrorCode::invalid_argument, "segment is not the topology's");
-  std::vector<float> welded(size_t(segment.vertex_count) * 3);
-  CODDYAC_TRY(reconstruct_vertex_positions(segment, frame, welded));
-  for (uint32_t s = 0; s < topology.source_vertex_count(); ++s) {
-    uint32_t v = topology.render_to_vertex[topology.source_to_render[s]];
-    for (int a = 0; a < 3; ++a) positions[size_t(s) * 3 + a] = welded[size_t(v) * 3 + a];
-  }
-  return {};
+  return reconstruct_source_frames(topology, segment, frame, 1, positions);
 }
 
 }  // namespace coddyac

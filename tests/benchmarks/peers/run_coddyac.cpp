@@ -54,13 +54,14 @@ Result<CodecRun> run_coddyac(const cooker::SourceAnimation& animation, const Ben
         if (!segment) return segment.error();
         Stopwatch reconstruct;
         const SegmentInfo& info = asset->segments()[s];
-        for (uint32_t f = 0; f < segment->frame_count; ++f) {
-          size_t frame = size_t(clip_first_frame) + info.first_frame + f;
-          if (frame >= input.frame_count) return make_error(ErrorCode::internal, "the asset has more frames than the input");
-          auto done = reconstruct_source_positions(*topology, *segment, f,
-                                                   std::span<float>(decoded.data() + frame * V * 3, size_t(V) * 3));
-          if (!done) return done.error();
+        const size_t frame = size_t(clip_first_frame) + info.first_frame;
+        if (frame + segment->frame_count > input.frame_count) {
+          return make_error(ErrorCode::internal, "the asset has more frames than the input");
         }
+        auto done = reconstruct_source_frames(*topology, *segment, 0, segment->frame_count,
+                                              std::span<float>(decoded.data() + frame * V * 3,
+                                                               size_t(segment->frame_count) * V * 3));
+        if (!done) return done.error();
         reconstruct_seconds += reconstruct.seconds();
         // GPU memory: the decoded PCA form of each segment, as the compute shader reads it.
         details.gpu.pca_values += uint64_t(segment->vertex_count) * segment->basis_count +

@@ -27,21 +27,20 @@ int main(int argc, char** argv) {
 
   std::FILE* out = std::fopen(argv[2], "wb");
   if (!out) return fail(std::string("cannot write ") + argv[2]);
-  std::vector<float> positions(size_t(topology->source_vertex_count()) * 3);
   uint32_t frames = 0;
   for (const coddyac::ClipInfo& clip : asset->clips()) {
     for (uint32_t s = clip.first_segment; s < clip.first_segment + clip.segment_count; ++s) {
       coddyac::Result<coddyac::DecodedSegment> segment = asset->decode_segment(s, *topology);
       if (!segment) return fail(segment.error().describe());
-      for (uint32_t f = 0; f < segment->frame_count; ++f) {
-        if (auto r = coddyac::reconstruct_source_positions(*topology, *segment, f, positions); !r)
-          return fail(r.error().describe());
-        for (float p : positions)
-          if (!std::isfinite(p)) return fail("a reconstructed position is not finite");
-        if (std::fwrite(positions.data(), sizeof(float), positions.size(), out) != positions.size())
-          return fail("write failed");
-        ++frames;
-      }
+      // Every frame of the segment at once, in source vertex order (the batched reconstruction).
+      std::vector<float> positions(size_t(segment->frame_count) * topology->source_vertex_count() * 3);
+      if (auto r = coddyac::reconstruct_source_frames(*topology, *segment, 0, segment->frame_count, positions); !r)
+        return fail(r.error().describe());
+      for (float p : positions)
+        if (!std::isfinite(p)) return fail("a reconstructed position is not finite");
+      if (std::fwrite(positions.data(), sizeof(float), positions.size(), out) != positions.size())
+        return fail("write failed");
+      frames += segment->frame_count;
     }
   }
   if (std::fclose(out) != 0) return fail("write failed");
