@@ -38,15 +38,17 @@ struct UpdateSink {
 
 // Cost in bits of coding `r` now; the models are not changed (code_residual only reads them
 // through CostSink, the const_cast never writes).
-inline float residual_cost(const geometry::ResidualModel& model, int context, int32_t r, int shift) {
+inline float residual_cost(const geometry::ResidualModel& model, int context, int32_t r, int shift,
+                           int sign_context = 0) {
   CostSink sink;
-  geometry::code_residual(sink, const_cast<geometry::ResidualModel&>(model), context, r, shift);
+  geometry::code_residual(sink, const_cast<geometry::ResidualModel&>(model), context, r, shift, sign_context);
   return sink.bits;
 }
 
-inline void update_residual_model(geometry::ResidualModel& model, int context, int32_t r, int shift) {
+inline void update_residual_model(geometry::ResidualModel& model, int context, int32_t r, int shift,
+                                  int sign_context = 0) {
   UpdateSink sink;
-  geometry::code_residual(sink, model, context, r, shift);
+  geometry::code_residual(sink, model, context, r, shift, sign_context);
 }
 
 }  // namespace coddyac::cooker::geometry_detail

@@ -263,10 +263,14 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
       const int32_t r_low = int32_t(int64_t(low) - prediction);
       const int shift = out.shifts[k];
-      const float j_low = residual_cost(context_models[k], context, r_low, shift) + lambda_f * d_low * d_low;
-      const float j_high = residual_cost(context_models[k], context, r_low + 1, shift) + lambda_f * d_high * d_high;
+      const int sign_context =
+          geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
+      const float j_low =
+          residual_cost(context_models[k], context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
+      const float j_high =
+          residual_cost(context_models[k], context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
       const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
-      update_residual_model(context_models[k], context, residual, shift);
+      update_residual_model(context_models[k], context, residual, shift, sign_context);
       row[k] = int32_t(prediction + residual);
       row_magnitude[k] = geometry::context_magnitude(residual, shift);
       own.add(row_magnitude[k]);
@@ -304,10 +308,13 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
       geometry::RowActivity own_of_stream[geometry::kMaxStreams];
       for (uint32_t k = 0; k < K; ++k) {
         const uint32_t s = layout.stream_of_coefficient(k);
-        const int32_t residual =
-            int32_t(int64_t(row[k]) - geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]));
+        const int64_t prediction =
+            geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]);
+        const int32_t residual = int32_t(int64_t(row[k]) - prediction);
+        const int sign_context =
+            geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
         geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s]), residual,
-                                coefficients.shifts[k]);
+                                coefficients.shifts[k], sign_context);
         row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
         own_of_stream[s].add(row_magnitude[k]);
       }

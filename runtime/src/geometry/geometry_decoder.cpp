@@ -39,6 +39,7 @@ struct CoefficientStream {
   std::vector<geometry::ResidualModel> models;  // kPredictionContexts x columns
   std::vector<int64_t> predictions;
   std::vector<uint32_t> sums;
+  std::vector<uint8_t> sign_contexts;
   bool out_of_memory = false;
 };
 
@@ -48,6 +49,8 @@ struct CoefficientStream {
                                                const uint32_t* more_refs, uint32_t neighbours) {
   geometry::ResidualNeighbourhood(s.magnitudes.data(), s.columns, entry.ref, neighbours).sums(s.columns, s.sums.data());
   geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
+  geometry::sign_contexts_of_row(entry, more_refs, s.values.data(), s.columns, s.predictions.data(),
+                                 s.sign_contexts.data());
 }
 
 // One value of a row: the residual from the stream's coder, the context from the row's earlier
@@ -57,7 +60,7 @@ struct CoefficientStream {
                                                 geometry::RowActivity& own, int32_t* row, uint8_t* row_magnitude,
                                                 uint32_t i) {
   const int context = own.context(s.sums[i], neighbours);
-  const int32_t residual = geometry::decode_residual(decoder, models[i], context, s.shifts[i]);
+  const int32_t residual = geometry::decode_residual(decoder, models[i], context, s.shifts[i], s.sign_contexts[i]);
   int64_t value = s.predictions[i] + residual;
   if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
     decoder.mark_corrupt();
@@ -254,6 +257,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       stream.magnitudes.assign(size_t(V) * stream.columns, 0);
       stream.predictions.resize(stream.columns);
       stream.sums.resize(stream.columns);
+      stream.sign_contexts.resize(stream.columns);
       stream.weights.resize(stream.columns);
       stream.shifts.resize(stream.columns);
       for (uint32_t i = 0; i < stream.columns; ++i) {

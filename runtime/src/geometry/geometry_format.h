@@ -2,7 +2,7 @@
 //
 // Layout (little endian):
 //   0  'C' 'D' 'Y' 'G'            magic
-//   4  u8 version (3), u8 stream count S (1..kMaxStreams), 2 bytes 0
+//   4  u8 version (4), u8 stream count S (1..kMaxStreams), 2 bytes 0
 //   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
 //  12  u32 frame_count F           (>= 1)
 //  16  u32 basis_count K           (<= min(V, 3F))
@@ -33,7 +33,7 @@
 namespace coddyac::geometry {
 
 inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
-inline constexpr uint8_t kVersion = 3;
+inline constexpr uint8_t kVersion = 4;
 inline constexpr size_t kFixedHeaderBytes = 28;
 inline constexpr uint32_t kMaxStreams = 4;
 inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams) {

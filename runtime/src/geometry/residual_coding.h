@@ -5,7 +5,8 @@
 // were, see activity_context) and a shift s: h = |r| >> s; "h == 0" (model by c); "h == 1"
 // (model by c); then h - 1 >= 1 as an Elias-gamma code: its bit width in unary (adaptive, by c
 // and position), the bit below the leading one adaptive, the rest direct; then the s low bits of
-// |r| (adaptive by position); then the sign (adaptive) when r != 0. Small residuals, the common case at the
+// |r| (adaptive by position); then the sign when r != 0, adaptive by a sign context (see
+// vertex_prediction.h sign_context; 0 for the temporal vectors). Small residuals, the common case at the
 // rates the codec works at, take one to three binary decisions; large ones get a shift.
 #pragma once
 
@@ -17,6 +18,7 @@
 namespace coddyac::geometry {
 
 inline constexpr int kActivityContexts = 5;
+inline constexpr int kSignContexts = 9;
 inline constexpr int kMaxShift = 24;  // largest shift the format allows
 // Residuals are below 2^30 in magnitude (values within +-2^28, predictions of at most 3 terms),
 // so the width is at most 29 and always followed by its terminating 0.
@@ -25,7 +27,7 @@ inline constexpr int kMaxGammaClass = 31;
 struct ResidualModel {
   entropy::BitModel zero[kActivityContexts];
   entropy::BitModel one[kActivityContexts];
-  entropy::BitModel sign;
+  entropy::BitModel sign[kSignContexts];
   entropy::BitModel width[kActivityContexts][kMaxGammaClass];
   entropy::BitModel mantissa[kMaxGammaClass];
   entropy::BitModel low[kMaxShift];  // the shifted-out bits, by position (nearly uniform, but adaptive
@@ -85,7 +87,7 @@ struct ResidualNeighbourhood {
 // `shift` low bits of |r| are sent as they are (they are close to uniform when residuals are
 // large), the rest adaptively: large residuals take few modelled decisions.
 template <class Sink>
-inline void code_residual(Sink& sink, ResidualModel& m, int context, int32_t r, int shift) {
+inline void code_residual(Sink& sink, ResidualModel& m, int context, int32_t r, int shift, int sign_context = 0) {
   const uint32_t magnitude = r < 0 ? uint32_t(-int64_t(r)) : uint32_t(r);
   const uint32_t high = magnitude >> shift;
   sink.bit(m.zero[context], high == 0 ? 0 : 1);
@@ -103,7 +105,7 @@ inline void code_residual(Sink& sink, ResidualModel& m, int context, int32_t r, 
     }
   }
   for (int i = shift - 1; i >= 0; --i) sink.bit(m.low[i], int((magnitude >> i) & 1u));
-  if (magnitude != 0) sink.bit(m.sign, r < 0 ? 1 : 0);
+  if (magnitude != 0) sink.bit(m.sign[sign_context], r < 0 ? 1 : 0);
 }
 
 struct EncoderSink {
@@ -112,9 +114,10 @@ struct EncoderSink {
   void direct(uint32_t value, int count) { encoder.encode_direct_bits(value, count); }
 };
 
-// Decodes one residual (shift <= kMaxShift); marks the decoder corrupt on a code no encoder
+// Decodes one residual (shift <= kMaxShift, sign_context < kSignContexts); marks the decoder corrupt on a code no encoder
 // writes (a magnitude beyond 2^30).
-[[gnu::always_inline]] inline int32_t decode_residual(entropy::RangeDecoder& decoder, ResidualModel& m, int context, int shift) {
+[[gnu::always_inline]] inline int32_t decode_residual(entropy::RangeDecoder& decoder, ResidualModel& m, int context, int shift,
+                                                      int sign_context = 0) {
   uint32_t high = 0;
   if (decoder.decode_bit(m.zero[context])) {
     high = 1;
@@ -137,7 +140,7 @@ struct EncoderSink {
   for (int i = shift - 1; i >= 0; --i) magnitude = (magnitude << 1) | uint32_t(decoder.decode_bit(m.low[i]));
   if (magnitude == 0) return 0;
   const int32_t value = int32_t(magnitude);
-  return decoder.decode_bit(m.sign) ? -value : value;
+  return decoder.decode_bit(m.sign[sign_context]) ? -value : value;
 }
 
 

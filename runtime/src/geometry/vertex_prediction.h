@@ -127,6 +127,31 @@ inline void predict_row(const VertexPrediction& entry, const uint32_t* more_refs
   for (uint32_t k = 0; k < K; ++k) out[k] = predict_weighted(entry, more_refs, values + k, K, weights[k]);
 }
 
+// Sign context of a coefficient's residual: the sign of its prediction and the sign of the bend
+// (the full parallelograms minus the edge midpoints, 0 for other predictor kinds), 3 x 3 values.
+// Measured: the residual's sign follows both (predictions overshoot in magnitude; the weighted
+// parallelogram under- or over-shoots the bend), ~8-12 % fewer sign bits.
+inline int sign_context(int64_t prediction, int64_t bend) {
+  return 3 * (int(prediction > 0) - int(prediction < 0) + 1) + int(bend > 0) - int(bend < 0) + 1;
+}
+// The bend of coefficient column `values` (stride as in predict_value): sum over the entry's
+// parallelograms of ref0 + ref1 - 2 ref2; its sign is what sign_context reads.
+inline int64_t prediction_bend(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
+                               uint32_t stride) {
+  if (entry.kind != PredictorKind::parallelogram) return 0;
+  auto at = [&](uint32_t row) { return int64_t(values[size_t(row) * stride]); };
+  int64_t sum = at(entry.ref[0]) + at(entry.ref[1]) - 2 * at(entry.ref[2]);
+  const uint32_t* m = more_refs + entry.more;
+  for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += at(m[0]) + at(m[1]) - 2 * at(m[2]);
+  return sum;
+}
+// sign_context of every coefficient of a row, `predictions` from predict_row.
+inline void sign_contexts_of_row(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
+                                 uint32_t K, const int64_t* predictions, uint8_t* out) {
+  for (uint32_t k = 0; k < K; ++k)
+    out[k] = uint8_t(sign_context(predictions[k], prediction_bend(entry, more_refs, values + k, K)));
+}
+
 // How many earlier rows a predictor reads (the residual context looks at theirs).
 inline uint32_t reference_count(PredictorKind kind) {
   switch (kind) {
