@@ -89,16 +89,19 @@ bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q,
   geometry::ResidualModel model;
   std::vector<uint8_t> magnitudes(count);
   const float lambda_f = float(lambda);
+  int earlier_sign[3] = {0, 0, 0};
   for (size_t i = 0; i < count; ++i) {
     const int context = geometry::temporal_context(magnitudes.data(), i);
     const int64_t prediction = geometry::predict_in_time(q, i, predictor);
+    const int sign_context = geometry::temporal_sign_context(prediction, earlier_sign[i % 3]);
     const double low = std::floor(x[i]);
     const float d_low = float(x[i] - low), d_high = 1.0f - d_low;
     const int32_t r_low = int32_t(int64_t(low) - prediction);
-    const float j_low = residual_cost(model, context, r_low, shift) + lambda_f * d_low * d_low;
-    const float j_high = residual_cost(model, context, r_low + 1, shift) + lambda_f * d_high * d_high;
+    const float j_low = residual_cost(model, context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
+    const float j_high = residual_cost(model, context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
     const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
-    update_residual_model(model, context, residual, shift);
+    update_residual_model(model, context, residual, shift, sign_context);
+    earlier_sign[i % 3] = geometry::residual_sign(residual);
     q[i] = int32_t(prediction + residual);
     magnitudes[i] = geometry::context_magnitude(residual, shift);
   }

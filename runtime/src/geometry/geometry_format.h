@@ -105,6 +105,13 @@ void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int3
 // kMaxShift.
 void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes, size_t count);
 
+// Sign context of value i of a temporal vector: the signs of its prediction and of the same
+// axis' residual one frame earlier (`earlier_sign` -1, 0, 1), geometry::kSignContexts values.
+inline int temporal_sign_context(int64_t prediction, int earlier_sign) {
+  return 3 * (int(prediction > 0) - int(prediction < 0) + 1) + earlier_sign + 1;
+}
+inline int residual_sign(int32_t r) { return int(r > 0) - int(r < 0); }
+
 inline int temporal_context(const uint8_t* magnitudes, size_t i) {
   const uint32_t earlier = i >= 3 ? magnitudes[i - 3] : 0;
   const uint32_t previous = i >= 1 ? magnitudes[i - 1] : 0;

@@ -12,9 +12,13 @@ void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int3
   ResidualModel model;
   EncoderSink sink{encoder};
   std::vector<uint8_t> magnitudes(values.size());
+  int earlier_sign[3] = {0, 0, 0};  // by axis: the sign of the residual one frame earlier
   for (size_t i = 0; i < values.size(); ++i) {
-    const int32_t r = int32_t(int64_t(values[i]) - predict_in_time(values.data(), i, predictor));
-    code_residual(sink, model, temporal_context(magnitudes.data(), i), r, shift);
+    const int64_t prediction = predict_in_time(values.data(), i, predictor);
+    const int32_t r = int32_t(int64_t(values[i]) - prediction);
+    code_residual(sink, model, temporal_context(magnitudes.data(), i), r, shift,
+                  temporal_sign_context(prediction, earlier_sign[i % 3]));
+    earlier_sign[i % 3] = residual_sign(r);
     magnitudes[i] = context_magnitude(r, shift);
   }
 }
@@ -30,6 +34,7 @@ struct TemporalLane {
   TemporalPredictor predictor = TemporalPredictor::previous;
   int shift = 0;
   ResidualModel model;
+  int earlier_sign[3] = {0, 0, 0};
 
   TemporalLane(entropy::RangeDecoder& source, int32_t* v, uint8_t* m) : decoder(source), values(v), magnitudes(m) {
     predictor = TemporalPredictor(decoder.decode_direct_bits(2));
@@ -40,8 +45,11 @@ struct TemporalLane {
     }
   }
   [[gnu::always_inline]] void step(size_t i) {
-    const int32_t r = decode_residual(decoder, model, temporal_context(magnitudes, i), shift);
-    int64_t value = predict_in_time(values, i, predictor) + r;
+    const int64_t prediction = predict_in_time(values, i, predictor);
+    const int32_t r = decode_residual(decoder, model, temporal_context(magnitudes, i), shift,
+                                      temporal_sign_context(prediction, earlier_sign[i % 3]));
+    earlier_sign[i % 3] = residual_sign(r);
+    int64_t value = prediction + r;
     if (value > kMaxQuantized || value < -kMaxQuantized) {
       decoder.mark_corrupt();
       value = 0;
