@@ -146,8 +146,11 @@ TEST(ConnectivityBadInput, HeaderReadsTheDeclaredCounts) {
   bad[0] ^= 1;
   EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::corrupt);
   bad = *encoded;
-  bad[3] = 1;
-  EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::unsupported);
+  for (uint8_t version : {uint8_t(1), uint8_t(2), uint8_t(4)}) {  // 2: the previous vertex map coding
+    bad[3] = version;
+    EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::unsupported);
+    EXPECT_EQ(decode_connectivity(bad).error().code, ErrorCode::unsupported);
+  }
   ConnectivityLimits tight;
   tight.max_vertices = m.vertex_count - 1;
   EXPECT_EQ(read_connectivity_header(*encoded, tight).error().code, ErrorCode::limit_exceeded);

@@ -12,7 +12,7 @@
 namespace coddyac::connectivity {
 
 constexpr uint8_t kMagic[3] = {'E', 'B', 'K'};
-constexpr uint8_t kVersion = 2;
+constexpr uint8_t kVersion = 3;
 constexpr size_t kHeaderSize = 16;
 
 // Every triangle costs at least one adaptive binary decision, which costs at least
@@ -91,13 +91,16 @@ inline MapCandidates map_candidates(int64_t previous, const uint32_t* known, uin
 }
 
 // Signed residuals of the vertex map: magnitude class (bit width) in a 3-level bit tree for
-// classes 0..6 with an escape to a 5-level one for classes 7..31 (the residual of an index below
-// 2^31 is below 2^31 in magnitude), sign per class, two mantissa bits below the leading one
-// adaptive per class, the rest direct. Like entropy::IntegerModel, but the common classes take
-// three decisions instead of six: each decision costs about the same time (the decoder is
-// branch-free and latency-bound), and the map holds most of the stream's decisions. (An adaptive
-// Golomb-Rice code decodes about 10 % faster but costs 1 to 2 bits per vertex more on meshes
-// whose order jumps between rows, where the class model learns the typical jump.)
+// classes 0..6 with an escape to a second 3-level tree for classes 7..13 and from there to a
+// 5-level one for classes 14..31 (the residual of an index below 2^31 is below 2^31 in
+// magnitude), sign per class, two mantissa bits below the leading one adaptive per class, the
+// rest direct. Like entropy::IntegerModel, but the common classes take three decisions instead
+// of six and the row-sized jumps of grid-ordered meshes (classes 7..13) six instead of eight:
+// each decision costs about the same time (the decoder is branch-free and latency-bound), and
+// the map holds most of the stream's decisions. (An adaptive Golomb-Rice code decodes about 10 %
+// faster but costs 1 to 2 bits per vertex more on meshes whose order jumps between rows, where
+// the class model learns the typical jump; a direct sign bit and one modelled mantissa bit
+// decode about 4 % faster and cost up to 0.8 bits per vertex more.)
 class ResidualModel {
  public:
   static constexpr int kModelledBits = 2;
@@ -108,9 +111,13 @@ class ResidualModel {
     const int magnitude_class = int(std::bit_width(magnitude));
     if (magnitude_class < kEscape) {
       low_class_.encode(encoder, uint32_t(magnitude_class));
+    } else if (magnitude_class < 2 * kEscape) {
+      low_class_.encode(encoder, kEscape);
+      mid_class_.encode(encoder, uint32_t(magnitude_class - kEscape));
     } else {
       low_class_.encode(encoder, kEscape);
-      high_class_.encode(encoder, uint32_t(magnitude_class - kEscape));
+      mid_class_.encode(encoder, kEscape);
+      high_class_.encode(encoder, uint32_t(magnitude_class - 2 * kEscape));
     }
     if (magnitude_class == 0) return;
     encoder.encode_bit(sign_[magnitude_class], value < 0 ? 1 : 0);
@@ -129,10 +136,13 @@ class ResidualModel {
   int32_t decode(entropy::RangeDecoder& decoder) {
     int magnitude_class = int(low_class_.decode(decoder));
     if (magnitude_class == kEscape) {
-      magnitude_class += int(high_class_.decode(decoder));
-      if (magnitude_class > 31) {
-        decoder.mark_corrupt();
-        return 0;
+      magnitude_class += int(mid_class_.decode(decoder));
+      if (magnitude_class == 2 * kEscape) {
+        magnitude_class += int(high_class_.decode(decoder));
+        if (magnitude_class > 31) {
+          decoder.mark_corrupt();
+          return 0;
+        }
       }
     }
     if (magnitude_class == 0) return 0;
@@ -153,7 +163,8 @@ class ResidualModel {
  private:
   static constexpr int kEscape = 7;
   entropy::BitTreeModel<3> low_class_;   // classes 0..6, 7: escape
-  entropy::BitTreeModel<5> high_class_;  // classes 7..38 (beyond 31: corrupt)
+  entropy::BitTreeModel<3> mid_class_;   // classes 7..13, 14: escape
+  entropy::BitTreeModel<5> high_class_;  // classes 14..45 (beyond 31: corrupt)
   entropy::BitModel sign_[32];
   entropy::BitModel mantissa_[32][1u << kModelledBits];
 };

@@ -105,7 +105,27 @@ void print_valences(const char* label, const Mesh& mesh) {
 
 }  // namespace
 
-int main() {
+// `connectivity_bench --profile-decode`: decodes the irregular sphere many times and nothing else,
+// for a profiler (perf, callgrind) to see the decoder alone.
+int profile_decode() {
+  std::mt19937 rng(11);
+  Mesh irregular = coddyac::test::make_irregular_sphere(129, 1.0, rng);
+  coddyac::test::cut_patch_holes(irregular, 40, 3, rng);
+  auto encoded = coddyac::cooker::encode_connectivity(irregular.triangles, irregular.vertex_count, nullptr);
+  if (!encoded.ok()) return 1;
+  double best = 1e30;
+  for (int i = 0; i < 200; ++i) {
+    const double start = thread_seconds();
+    auto decoded = coddyac::decode_connectivity(encoded.value());
+    best = std::min(best, thread_seconds() - start);
+    if (!decoded.ok()) return 1;
+  }
+  std::printf("irregular sphere decode: %.1f M triangles/s\n", irregular.triangle_count() / best * 1e-6);
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--profile-decode") return profile_decode();
   std::printf("%-26s %9s %9s %9s %9s %9s %9s %9s\n", "mesh", "triangles", "vertices", "EB bit/t", "map b/v",
               "all bit/t", "enc Mt/s", "dec Mt/s");
   const Mesh chicken = load_rest_mesh("seq-chickenCrossing", "chickenCrossing");
