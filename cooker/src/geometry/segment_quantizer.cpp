@@ -260,7 +260,8 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     geometry::RowActivity own_of_stream[geometry::kMaxStreams];
     for (uint32_t k = 0; k < K; ++k) {
       geometry::RowActivity& own = own_of_stream[k % S];
-      const int context = neighbourhood.context(k, own);
+      const int context =
+          neighbourhood.context(k, own, geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, out.shifts[k]));
       const int64_t prediction = geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, out.weights[k]);
       const double low = std::floor(x[k]);
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
@@ -316,7 +317,8 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
         const int32_t residual = int32_t(int64_t(row[k]) - prediction);
         const int sign_context =
             geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
-        geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s]), residual,
+        const uint32_t bend = geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, coefficients.shifts[k]);
+        geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
                                 coefficients.shifts[k], sign_context);
         row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
         own_of_stream[s].add(row_magnitude[k]);

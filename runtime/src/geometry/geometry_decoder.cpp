@@ -49,6 +49,9 @@ struct CoefficientStream {
                                                const uint32_t* more_refs, uint32_t neighbours) {
   geometry::ResidualNeighbourhood(s.magnitudes.data(), s.columns, entry.ref, neighbours).sums(s.columns, s.sums.data());
   geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
+  if (neighbours != 0)
+    for (uint32_t i = 0; i < s.columns; ++i)
+      s.sums[i] += geometry::bend_activity(entry, more_refs, s.values.data() + i, s.columns, s.shifts[i]);
   geometry::sign_contexts_of_row(entry, more_refs, s.values.data(), s.columns, s.predictions.data(),
                                  s.sign_contexts.data());
 }

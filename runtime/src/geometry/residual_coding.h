@@ -38,7 +38,8 @@ struct ResidualModel {
 // coefficient of the predicting vertices (`neighbour_sum` over `neighbours` of them) and the
 // earlier coefficients of this vertex (`own`, see RowActivity).
 inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_t own) {
-  // 2 * sum / neighbours without a division (exact for sums of up to three bytes).
+  // 2 * sum / neighbours without a division (exact for sums of up to three bytes; close beyond,
+  // encoder and decoder compute the same).
   static constexpr uint32_t kTwiceReciprocal[4] = {0, 2u << 16, 1u << 16, 21846};
   uint32_t s = neighbours ? ((neighbour_sum * kTwiceReciprocal[neighbours & 3]) >> 16) + own : 2 * own + 2;
   // Buckets 0 | 1-2 | 3-5 | 6-12 | 13+ as a sum of comparisons: no data-dependent branch (the
@@ -76,8 +77,9 @@ struct ResidualNeighbourhood {
     for (uint32_t i = 0; i < count; ++i)
       for (uint32_t k = 0; k < K; ++k) out[k] += rows[i][k];
   }
-  int context(uint32_t k, const RowActivity& own) const {
-    uint32_t sum = 0;
+  // `extra` joins the neighbours' sum (vertex_prediction.h bend_activity).
+  int context(uint32_t k, const RowActivity& own, uint32_t extra = 0) const {
+    uint32_t sum = extra;
     for (uint32_t i = 0; i < count; ++i) sum += rows[i][k];
     return own.context(sum, count);
   }
