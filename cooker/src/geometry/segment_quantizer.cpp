@@ -76,8 +76,10 @@ double mean_residual_magnitude(const int32_t* values, size_t count, TemporalPred
 // One temporal vector: `x` in steps. Rounded to nearest first (which picks the predictor and the
 // shift), then, with lambda > 0, each value the one of its two nearest levels minimising
 // bits + lambda (x - q)^2 in coding order, the models evolving as the writer's will.
+// `above` as in geometry::temporal_context; the residual magnitudes go to `magnitudes` (count
+// bytes; with lambda > 0 only).
 bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q, TemporalPredictor& predictor,
-                       uint8_t& shift) {
+                       uint8_t& shift, const uint8_t* above, uint8_t* magnitudes) {
   for (size_t i = 0; i < count; ++i) {
     const double r = std::nearbyint(x[i]);
     if (!(std::fabs(r) + 1.0 <= double(kMaxQuantized))) return false;
@@ -87,11 +89,10 @@ bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q,
   shift = uint8_t(geometry::shift_for_mean_magnitude(mean_residual_magnitude(q, count, predictor)));
   if (!(lambda > 0.0)) return true;
   geometry::ResidualModel model;
-  std::vector<uint8_t> magnitudes(count);
   const float lambda_f = float(lambda);
   int earlier_sign[3] = {0, 0, 0};
   for (size_t i = 0; i < count; ++i) {
-    const int context = geometry::temporal_context(magnitudes.data(), i);
+    const int context = geometry::temporal_context(magnitudes, above, i);
     const int64_t prediction = geometry::predict_in_time(q, i, predictor);
     const int sign_context = geometry::temporal_sign_context(prediction, earlier_sign[i % 3]);
     const double low = std::floor(x[i]);
@@ -140,7 +141,12 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
   out.predictors.assign(K + 1, TemporalPredictor::previous);
   out.shifts.assign(K + 1, 0);
   for (size_t j = 0; j < values; ++j) x[j] = pca.mean[j] / double(out.mean_step);
-  if (!quantize_temporal(x.data(), values, lambda, out.mean.data(), out.predictors[0], out.shifts[0]))
+  // The writer's streams (the same choice as quantize_coefficients'): each vector's context looks
+  // at the previous one in its stream.
+  const uint32_t S = std::max(1u, std::min(choose_stream_count(pca.vertex_count, pca.frame_count, K), geometry::kMaxStreams));
+  std::vector<uint8_t> magnitudes(values * (size_t(K) + 1), 0);
+  if (!quantize_temporal(x.data(), values, lambda, out.mean.data(), out.predictors[0], out.shifts[0], nullptr,
+                         magnitudes.data()))
     return step_too_small("mean");
 
   const double sqrt_frames = std::sqrt(double(pca.frame_count));
@@ -153,8 +159,10 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
     if (!usable_step(out.basis_steps[k])) return step_too_small("basis");
     for (size_t j = 0; j < values; ++j)
       x[j] = pca.directions(Eigen::Index(j), k) * sqrt_frames / double(out.basis_steps[k]);
-    if (!quantize_temporal(x.data(), values, lambda, &out.basis[size_t(k) * values], out.predictors[k + 1],
-                           out.shifts[k + 1]))
+    const uint32_t j = k + 1;
+    const uint8_t* above = j > S ? &magnitudes[size_t(j - S) * values] : nullptr;
+    if (!quantize_temporal(x.data(), values, lambda, &out.basis[size_t(k) * values], out.predictors[j],
+                           out.shifts[j], above, &magnitudes[size_t(j) * values]))
       return step_too_small("basis");
   }
   return out;
@@ -291,12 +299,17 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   const geometry::StreamLayout layout{K > 0 ? std::max(1u, std::min(coefficients.streams, geometry::kMaxStreams)) : 1u};
   const uint32_t S = layout.streams;
   std::vector<entropy::RangeEncoder> encoders(S);
+  // Residual magnitudes of every temporal vector (j = 0 the mean), for the next one in its stream.
+  std::vector<uint8_t> temporal_magnitudes(values * (size_t(K) + 1));
   geometry::encode_temporal_vector(encoders[layout.stream_of_temporal(0)], basis.mean, basis.predictors[0],
-                                   basis.shifts[0]);
-  for (uint32_t k = 0; k < K; ++k)
-    geometry::encode_temporal_vector(encoders[layout.stream_of_temporal(k + 1)],
+                                   basis.shifts[0], nullptr, temporal_magnitudes.data());
+  for (uint32_t k = 0; k < K; ++k) {
+    const uint32_t j = k + 1;
+    const uint8_t* above = j > S ? &temporal_magnitudes[size_t(j - S) * values] : nullptr;
+    geometry::encode_temporal_vector(encoders[layout.stream_of_temporal(j)],
                                      std::span<const int32_t>(&basis.basis[size_t(k) * values], values),
-                                     basis.predictors[k + 1], basis.shifts[k + 1]);
+                                     basis.predictors[j], basis.shifts[j], above, &temporal_magnitudes[size_t(j) * values]);
+  }
   if (K > 0) {
     std::vector<geometry::ResidualModel> models(size_t(geometry::kPredictionContexts) * K);
     std::vector<uint8_t> magnitudes(size_t(pca.vertex_count) * K, 0);

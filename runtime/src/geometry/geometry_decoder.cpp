@@ -111,9 +111,13 @@ struct SegmentDecoder {
   void decode_stream(uint32_t s) {
     CoefficientStream& stream = streams[s];
     std::vector<int32_t> q(values);
-    std::vector<uint8_t> magnitudes(values);
+    std::vector<uint8_t> magnitudes(values), above(values);
     for (uint32_t j = s; j <= K && !stream.decoder.failed(); j += layout.streams) {
-      geometry::decode_temporal_vector(stream.decoder, q.data(), magnitudes.data(), values);
+      // The stream's previous vector's magnitudes, unless it is the mean or there is none.
+      const bool has_above = j > layout.streams;
+      magnitudes.swap(above);
+      geometry::decode_temporal_vector(stream.decoder, q.data(), magnitudes.data(), has_above ? above.data() : nullptr,
+                                       values);
       const float step = j == 0 ? mean_step : basis_steps[j - 1];
       float* out = j == 0 ? segment->mean.data() : segment->basis.data() + size_t(j - 1) * values;
       for (size_t i = 0; i < values; ++i) out[i] = geometry::dequantize(q[i], step);

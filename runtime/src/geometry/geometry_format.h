@@ -92,18 +92,22 @@ inline uint32_t read_u32(const uint8_t* in) {
 inline constexpr int kShiftBits = 5;
 
 // Residual context of value i of a temporal vector: the residual magnitudes of the same axis one
-// frame earlier and of the previous value (geometry/residual_coding.h activity_context).
-inline int temporal_context(const uint8_t* magnitudes, size_t i);
+// frame earlier, of the same value in the stream's previous basis vector (`above`, nullptr for
+// the mean and a stream's first basis vector: fast or noisy frames are so in many components)
+// and of the previous value (geometry/residual_coding.h activity_context).
+inline int temporal_context(const uint8_t* magnitudes, const uint8_t* above, size_t i);
 
 // Codes one temporal vector: the predictor bit, the shift, then the residuals (one fresh model).
-// `values` within kMaxQuantized, shift <= kMaxShift.
+// `values` within kMaxQuantized, shift <= kMaxShift; `above` as in temporal_context (nullptr or
+// values.size() bytes); the residual magnitudes go to `magnitudes` (values.size() bytes).
 void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int32_t> values,
-                            TemporalPredictor predictor, int shift);
+                            TemporalPredictor predictor, int shift, const uint8_t* above, uint8_t* magnitudes);
 
-// Decodes one temporal vector of `count` values into `values`; `magnitudes` is scratch of
-// `count` bytes. Marks the decoder corrupt on values beyond kMaxQuantized or a shift beyond
-// kMaxShift.
-void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes, size_t count);
+// Decodes one temporal vector of `count` values into `values`; its residual magnitudes go to
+// `magnitudes` (`count` bytes), `above` as in temporal_context. Marks the decoder corrupt on
+// values beyond kMaxQuantized or a shift beyond kMaxShift.
+void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes,
+                            const uint8_t* above, size_t count);
 
 // Sign context of value i of a temporal vector: the signs of its prediction and of the same
 // axis' residual one frame earlier (`earlier_sign` -1, 0, 1), geometry::kSignContexts values.
@@ -112,10 +116,11 @@ inline int temporal_sign_context(int64_t prediction, int earlier_sign) {
 }
 inline int residual_sign(int32_t r) { return int(r > 0) - int(r < 0); }
 
-inline int temporal_context(const uint8_t* magnitudes, size_t i) {
+inline int temporal_context(const uint8_t* magnitudes, const uint8_t* above, size_t i) {
   const uint32_t earlier = i >= 3 ? magnitudes[i - 3] : 0;
   const uint32_t previous = i >= 1 ? magnitudes[i - 1] : 0;
-  return activity_context(earlier, i >= 3 ? 1 : 0, previous);
+  const uint32_t vertical = above ? above[i] : 0;
+  return activity_context(earlier + vertical, uint32_t(i >= 3) + uint32_t(above != nullptr), previous);
 }
 
 }  // namespace coddyac::geometry

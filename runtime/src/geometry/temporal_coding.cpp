@@ -6,17 +6,16 @@
 namespace coddyac::geometry {
 
 void encode_temporal_vector(entropy::RangeEncoder& encoder, std::span<const int32_t> values,
-                            TemporalPredictor predictor, int shift) {
+                            TemporalPredictor predictor, int shift, const uint8_t* above, uint8_t* magnitudes) {
   encoder.encode_direct_bits(uint32_t(predictor), 2);
   encoder.encode_direct_bits(uint32_t(shift), kShiftBits);
   ResidualModel model;
   EncoderSink sink{encoder};
-  std::vector<uint8_t> magnitudes(values.size());
   int earlier_sign[3] = {0, 0, 0};  // by axis: the sign of the residual one frame earlier
   for (size_t i = 0; i < values.size(); ++i) {
     const int64_t prediction = predict_in_time(values.data(), i, predictor);
     const int32_t r = int32_t(int64_t(values[i]) - prediction);
-    code_residual(sink, model, temporal_context(magnitudes.data(), i), r, shift,
+    code_residual(sink, model, temporal_context(magnitudes, above, i), r, shift,
                   temporal_sign_context(prediction, earlier_sign[i % 3]));
     earlier_sign[i % 3] = residual_sign(r);
     magnitudes[i] = context_magnitude(r, shift);
@@ -31,12 +30,14 @@ struct TemporalLane {
   entropy::RangeDecoder decoder;
   int32_t* values;
   uint8_t* magnitudes;
+  const uint8_t* above;
   TemporalPredictor predictor = TemporalPredictor::previous;
   int shift = 0;
   ResidualModel model;
   int earlier_sign[3] = {0, 0, 0};
 
-  TemporalLane(entropy::RangeDecoder& source, int32_t* v, uint8_t* m) : decoder(source), values(v), magnitudes(m) {
+  TemporalLane(entropy::RangeDecoder& source, int32_t* v, uint8_t* m, const uint8_t* a)
+      : decoder(source), values(v), magnitudes(m), above(a) {
     predictor = TemporalPredictor(decoder.decode_direct_bits(2));
     shift = int(decoder.decode_direct_bits(kShiftBits));
     if (shift > kMaxShift) {
@@ -46,7 +47,7 @@ struct TemporalLane {
   }
   [[gnu::always_inline]] void step(size_t i) {
     const int64_t prediction = predict_in_time(values, i, predictor);
-    const int32_t r = decode_residual(decoder, model, temporal_context(magnitudes, i), shift,
+    const int32_t r = decode_residual(decoder, model, temporal_context(magnitudes, above, i), shift,
                                       temporal_sign_context(prediction, earlier_sign[i % 3]));
     earlier_sign[i % 3] = residual_sign(r);
     int64_t value = prediction + r;
@@ -65,8 +66,9 @@ struct TemporalLane {
 #if defined(__GNUC__)
 __attribute__((flatten))
 #endif
-void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes, size_t count) {
-  TemporalLane lane(decoder, values, magnitudes);
+void decode_temporal_vector(entropy::RangeDecoder& decoder, int32_t* values, uint8_t* magnitudes,
+                            const uint8_t* above, size_t count) {
+  TemporalLane lane(decoder, values, magnitudes, above);
   for (size_t i = 0; i < count && !lane.decoder.failed(); ++i) lane.step(i);
   decoder = lane.decoder;
 }
