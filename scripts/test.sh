@@ -10,6 +10,26 @@ FUZZ_SECONDS="${CODDYAC_FUZZ_SECONDS:-60}"
 
 stage() { echo; echo "=== $* ==="; }
 
+# Every ctest run is tallied, and the total is printed as the last line ("N passed, N failed").
+PASSED=0
+FAILED=0
+run_ctest() {
+  local log
+  log="$(mktemp)"
+  local status=0
+  ctest "$@" 2>&1 | tee "$log" || status=$?
+  local total failed
+  total="$(sed -nE 's/.*tests passed, ([0-9]+) tests failed out of ([0-9]+).*/\2/p' "$log" | tail -1)"
+  failed="$(sed -nE 's/.*tests passed, ([0-9]+) tests failed out of ([0-9]+).*/\1/p' "$log" | tail -1)"
+  rm -f "$log"
+  PASSED=$((PASSED + ${total:-0} - ${failed:-0}))
+  FAILED=$((FAILED + ${failed:-0}))
+  if ((status != 0)); then
+    echo "$PASSED passed, $FAILED failed"
+    exit "$status"
+  fi
+}
+
 stage "setup"
 bash scripts/setup.sh
 
@@ -20,21 +40,21 @@ stage "build (Release, -Werror)"
 bash scripts/build.sh
 
 stage "tests"
-ctest --test-dir build --output-on-failure --parallel "$JOBS" --timeout 900
+run_ctest --test-dir build --output-on-failure --parallel "$JOBS" --timeout 900
 
 stage "codec tests under ASan + UBSan"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCODDYAC_WERROR=ON \
   -DCODDYAC_CODEC_ONLY=ON -DCODDYAC_BUILD_BENCHMARKS=OFF -DCODDYAC_SANITIZE="address;undefined" >/dev/null
 cmake --build build-asan --parallel "$JOBS"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure --parallel "$JOBS" -L codec --timeout 900
+  run_ctest --test-dir build-asan --output-on-failure --parallel "$JOBS" -L codec --timeout 900
 
 if [[ -f tests/streaming/CMakeLists.txt ]]; then
   stage "streaming tests under ThreadSanitizer"
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCODDYAC_WERROR=ON \
     -DCODDYAC_BUILD_VULKAN=OFF -DCODDYAC_BUILD_BENCHMARKS=OFF -DCODDYAC_SANITIZE=thread >/dev/null
   cmake --build build-tsan --parallel "$JOBS" --target streaming_test
-  TSAN_OPTIONS="halt_on_error=1" ctest --test-dir build-tsan --output-on-failure -L streaming --timeout 900
+  TSAN_OPTIONS="halt_on_error=1" run_ctest --test-dir build-tsan --output-on-failure -L streaming --timeout 900
 fi
 
 if [[ -f tests/fuzz/CMakeLists.txt ]]; then
@@ -43,8 +63,12 @@ if [[ -f tests/fuzz/CMakeLists.txt ]]; then
     -DCODDYAC_BUILD_FUZZERS=ON -DCODDYAC_BUILD_TESTS=OFF -DCODDYAC_BUILD_BENCHMARKS=OFF \
     -DCODDYAC_BUILD_SAMPLES=OFF -DCODDYAC_BUILD_VULKAN=OFF >/dev/null
   cmake --build build-fuzz --parallel "$JOBS"
-  bash tests/fuzz/run_fuzzers.sh build-fuzz "$FUZZ_SECONDS"
+  fuzz_log="$(mktemp)"
+  bash tests/fuzz/run_fuzzers.sh build-fuzz "$FUZZ_SECONDS" 2>&1 | tee "$fuzz_log"
+  PASSED=$((PASSED + $(grep -cE '^fuzz .* ok$' "$fuzz_log" || true)))
+  rm -f "$fuzz_log"
 fi
 
 echo
 echo "all test stages passed"
+echo "$PASSED passed, $FAILED failed"
