@@ -34,7 +34,9 @@ constexpr double kBudgetShare = 0.97;
 constexpr double kMinStep = 1e-7, kMaxStep = 0.25;
 constexpr int kBisectionSteps = 14;
 constexpr int kRdoIterations = 5;
-constexpr double kRdoCloseEnough = 0.985;  // stop the secant steps once the error is this close
+constexpr double kRdoCloseEnough = 0.985;
+constexpr double kMaxGrowth = 1.05;  // the final step growth towards the exact target, per round
+constexpr int kGrowthRounds = 3;  // stop the secant steps once the error is this close
 
 struct Candidate {
   uint32_t basis_count = 0;
@@ -258,9 +260,27 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
     GeometryParams params{best.basis_count, best.coefficient_step, best.basis_step};
     auto result = finish_encoding(frames, *plan, std::move(*bytes), params, threads);
     if (!result) return result;
-    if (result->kg_error_percent <= target_kg_error_percent || attempt >= 30 ||
-        best.coefficient_step <= kMinStep)
+    if (result->kg_error_percent <= target_kg_error_percent) {
+      // The search aimed under the budget (kBudgetShare): once the exact error is known, grow
+      // both steps towards the target (the error grows at most in proportion to the steps, less
+      // where truncation is part of it), a few times, while that still fits and is smaller.
+      for (int round = 0; round < kGrowthRounds; ++round) {
+        const double grow = std::min(kMaxGrowth, 0.999 * target_kg_error_percent / result->kg_error_percent);
+        if (!(grow > 1.001) || best.coefficient_step >= kMaxStep) break;
+        const double coefficient_step = std::min(kMaxStep, best.coefficient_step * grow);
+        const double basis_step = std::min(kMaxStep, best.basis_step * grow);
+        auto grown_bytes = search.encode(best.basis_count, coefficient_step, basis_step);
+        if (!grown_bytes || grown_bytes->size() >= result->bytes.size()) break;
+        GeometryParams grown_params{best.basis_count, coefficient_step, basis_step};
+        auto grown = finish_encoding(frames, *plan, std::move(*grown_bytes), grown_params, threads);
+        if (!grown || grown->kg_error_percent > target_kg_error_percent) break;
+        result = std::move(grown);
+        best.coefficient_step = coefficient_step;
+        best.basis_step = basis_step;
+      }
       return result;
+    }
+    if (attempt >= 30 || best.coefficient_step <= kMinStep) return result;
     double shrink = std::clamp(target_kg_error_percent / result->kg_error_percent, 0.5, 0.97);
     best.coefficient_step = std::max(kMinStep, best.coefficient_step * shrink);
     best.basis_step = std::max(kMinStep, best.basis_step * shrink);
