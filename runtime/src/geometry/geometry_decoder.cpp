@@ -44,16 +44,21 @@ struct CoefficientStream {
 };
 
 // Everything of one row that depends only on earlier rows (no dependence on the coder): the
-// neighbours' magnitude sums and the predictions.
+// neighbours' magnitude sums (with the bend's activity), the predictions and the sign contexts.
+// The bend is computed once per value for both.
 [[gnu::always_inline]] inline void prepare_row(CoefficientStream& s, const geometry::VertexPrediction& entry,
                                                const uint32_t* more_refs, uint32_t neighbours) {
   geometry::ResidualNeighbourhood(s.magnitudes.data(), s.columns, entry.ref, neighbours).sums(s.columns, s.sums.data());
   geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
-  if (neighbours != 0)
-    for (uint32_t i = 0; i < s.columns; ++i)
-      s.sums[i] += geometry::bend_activity(entry, more_refs, s.values.data() + i, s.columns, s.shifts[i]);
-  geometry::sign_contexts_of_row(entry, more_refs, s.values.data(), s.columns, s.predictions.data(),
-                                 s.sign_contexts.data());
+  if (entry.kind != geometry::PredictorKind::parallelogram) {
+    for (uint32_t i = 0; i < s.columns; ++i) s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], 0));
+    return;
+  }
+  for (uint32_t i = 0; i < s.columns; ++i) {
+    const int64_t bend = geometry::prediction_bend(entry, more_refs, s.values.data() + i, s.columns);
+    s.sums[i] += geometry::bend_activity_of(entry, bend, s.shifts[i]);
+    s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], bend));
+  }
 }
 
 // One value of a row: the residual from the stream's coder, the context from the row's earlier

@@ -145,14 +145,19 @@ inline int64_t prediction_bend(const VertexPrediction& entry, const uint32_t* mo
   for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += at(m[0]) + at(m[1]) - 2 * at(m[2]);
   return sum;
 }
+inline uint32_t bend_activity_of(const VertexPrediction& entry, int64_t bend, int shift);
 // How strongly the surface bends at this coefficient (|prediction_bend| above the residual
 // shift, per parallelogram), added to the neighbours' residual magnitudes of the activity
 // context: the parallelogram misses more where the field bends. Half of it (measured: 1 to 1/8
 // of it all help, 1/2 most: horse -0.5 %, cow and chicken -0.15 %).
 inline uint32_t bend_activity(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
                               uint32_t stride, int shift) {
-  if (entry.kind != PredictorKind::parallelogram) return 0;
-  const int64_t bend = prediction_bend(entry, more_refs, values, stride);
+  return entry.kind == PredictorKind::parallelogram
+             ? bend_activity_of(entry, prediction_bend(entry, more_refs, values, stride), shift)
+             : 0;
+}
+// The same from the bend (a parallelogram entry's).
+inline uint32_t bend_activity_of(const VertexPrediction& entry, int64_t bend, int shift) {
   // log2 of the parallelogram count, rounded (3 counts as 4: a context needs no exact mean).
   static constexpr int kPerParallelogram[kMaxParallelograms + 1] = {0, 0, 1, 2, 2};
   const uint64_t m = (uint64_t(bend < 0 ? -bend : bend) >> shift) >> (kPerParallelogram[entry.parallelograms] + 1);
