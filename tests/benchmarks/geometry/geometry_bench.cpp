@@ -13,6 +13,7 @@
 #include <coddyac/cooker/connectivity_encoder.h>
 #include <coddyac/cooker/geometry_encoder.h>
 
+#include "shared_sequence.h"
 #include "geometry/geometry_decoder.h"
 #include "geometry/segment_reconstruct.h"
 #include "geometry/geometry_test_meshes.h"
@@ -22,8 +23,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -31,7 +30,6 @@
 #include <thread>
 #include <vector>
 
-namespace fs = std::filesystem;
 using namespace coddyac;
 
 namespace {
@@ -44,50 +42,15 @@ struct Sequence {
   std::vector<float> positions;  // frame-major
 };
 
-// Minimal OBJ reading: "v x y z" and "f a b c" (a, a/t, a/t/n; 1-based), polygons fanned.
-bool read_obj(const fs::path& path, std::vector<float>& positions, std::vector<uint32_t>* triangles) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.size() > 2 && line[0] == 'v' && line[1] == ' ') {
-      float x, y, z;
-      if (std::sscanf(line.c_str() + 2, "%f %f %f", &x, &y, &z) == 3) positions.insert(positions.end(), {x, y, z});
-    } else if (triangles && line.size() > 2 && line[0] == 'f' && line[1] == ' ') {
-      std::istringstream s(line.substr(2));
-      std::string token;
-      std::vector<uint32_t> face;
-      while (s >> token) face.push_back(uint32_t(std::stoul(token)) - 1);
-      for (size_t i = 2; i < face.size(); ++i) triangles->insert(triangles->end(), {face[0], face[i - 1], face[i]});
-    }
-  }
-  return true;
-}
-
 std::optional<Sequence> load_sequence(const std::string& folder, const std::string& name) {
-  fs::path archive = fs::path(CODDYAC_ASSETS_DIR) / folder / (name + ".tar.xz");
-  if (const char* env = std::getenv("CODDYAC_ASSETS"); env && *env) archive = fs::path(env) / folder / (name + ".tar.xz");
-  if (!fs::exists(archive)) return std::nullopt;
-  fs::path dir = fs::temp_directory_path() / "coddyac_geometry_bench" / name;
-  if (!fs::exists(dir / name)) {
-    fs::create_directories(dir);
-    std::string command = "tar xJf '" + archive.string() + "' -C '" + dir.string() + "'";
-    if (std::system(command.c_str()) != 0) return std::nullopt;
-  }
-  std::vector<std::pair<long, fs::path>> frames;
-  for (const auto& entry : fs::directory_iterator(dir / name))
-    if (entry.path().extension() == ".obj") frames.push_back({std::stol(entry.path().stem().string()), entry.path()});
-  std::sort(frames.begin(), frames.end());
+  auto animation = bench::load_shared_sequence(folder, name);
+  if (!animation) return std::nullopt;
   Sequence seq;
   seq.name = name;
-  for (size_t f = 0; f < frames.size(); ++f) {
-    std::vector<float> p;
-    if (!read_obj(frames[f].second, p, f == 0 ? &seq.triangles : nullptr)) return std::nullopt;
-    if (f == 0) seq.vertex_count = uint32_t(p.size() / 3);
-    if (p.size() != size_t(seq.vertex_count) * 3) return std::nullopt;
-    seq.positions.insert(seq.positions.end(), p.begin(), p.end());
-  }
-  seq.frame_count = uint32_t(frames.size());
+  seq.vertex_count = animation->vertex_count;
+  seq.frame_count = animation->total_frames();
+  seq.triangles = std::move(animation->triangles);
+  seq.positions = std::move(animation->positions);
   return seq;
 }
 
