@@ -11,7 +11,7 @@ endif()
 find_package(draco CONFIG QUIET)
 find_package(meshoptimizer CONFIG QUIET)
 
-set(_bench_sources bench_main.cpp bench_error.cpp weld.cpp run_coddyac.cpp peer_zstd.cpp zstd_util.cpp report.cpp svg_plot.cpp)
+set(_bench_sources bench_main.cpp bench_error.cpp run_coddyac.cpp peer_zstd.cpp zstd_util.cpp report.cpp svg_plot.cpp)
 set(_bench_peers "")
 if(TARGET meshoptimizer::meshoptimizer)
   list(APPEND _bench_sources peer_meshopt.cpp)

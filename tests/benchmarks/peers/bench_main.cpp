@@ -9,9 +9,9 @@
 // back to fp32 positions; for Coddyac also the GPU memory of the decoded form.
 #include "peers.h"
 #include "report.h"
-#include "weld.h"
 
 #include <coddyac/cooker/gltf_import.h>
+#include <coddyac/cooker/mesh_preparation.h>
 #include <coddyac/cooker/obj_import.h>
 
 #include <cstdio>
@@ -138,15 +138,25 @@ int main(int argc, char** argv) {
   std::string name = fs::path(args.input).filename().string();
   if (name.empty()) name = fs::path(args.input).parent_path().filename().string();
   report.input.name = name;
-  const WeldedFrames welded = weld_trajectories(animation->positions, animation->triangles, animation->vertex_count,
-                                                animation->total_frames());
-  report.input.vertex_count = welded.vertex_count;
+  // Every codec gets the welded mesh Coddyac's own mesh preparation makes (vertices whose
+  // positions are equal in every frame merged), so that no codec pays for glTF seams.
+  auto prepared = cooker::prepare_mesh(*animation);
+  if (!prepared) {
+    std::fprintf(stderr, "coddyac-bench: %s: %s\n", args.input.c_str(), prepared.error().describe().c_str());
+    return 1;
+  }
+  const std::vector<float> welded_positions = cooker::welded_frames(*animation, *prepared, 0, animation->total_frames());
+  std::vector<uint32_t> source_to_welded(animation->vertex_count);
+  for (uint32_t s = 0; s < animation->vertex_count; ++s) {
+    source_to_welded[s] = prepared->render_to_vertex[prepared->source_to_render[s]];
+  }
+  report.input.vertex_count = prepared->vertex_count;
   report.input.frame_count = animation->total_frames();
-  report.input.positions = welded.positions;
-  report.input.triangles = welded.triangles;
+  report.input.positions = welded_positions;
+  report.input.triangles = prepared->triangles;
   report.input.source_vertex_count = animation->vertex_count;
   report.input.source_positions = animation->positions;
-  report.input.source_to_coded = welded.source_to_coded;
+  report.input.source_to_coded = source_to_welded;
   report.input.source_index_count = animation->triangles.size();
   report.triangle_count = uint32_t(animation->triangles.size() / 3);
   report.clip_count = uint32_t(animation->clips.size());
