@@ -75,9 +75,10 @@ Result<void> verify(const std::vector<uint8_t>& bytes, const SourceAnimation& an
     return make_error(ErrorCode::internal, "cooked render triangles or source map differ from the input");
   }
 
+  // Every frame of every clip in source vertex order, as coddyac-decode --frames writes them.
   const uint32_t S = animation.vertex_count;
-  std::vector<float> decoded(size_t(S) * 3);
-  double error_squared = 0.0, spread_squared = 0.0, max_error_squared = 0.0;
+  const size_t frame_floats = size_t(S) * 3;
+  std::vector<float> decoded(animation.positions.size());
   const auto& segments = asset->segments();
   uint32_t global = 0;
   for (uint32_t c = 0; c < asset->clips().size(); ++c) {
@@ -85,31 +86,26 @@ Result<void> verify(const std::vector<uint8_t>& bytes, const SourceAnimation& an
     for (uint32_t s = clip.first_segment; s < clip.first_segment + clip.segment_count; ++s) {
       auto segment = asset->decode_segment(s, *topology);
       if (!segment) return make_error(ErrorCode::internal, "cooked segment does not decode: " + segment.error().describe());
-      for (uint32_t f = 0; f < segments[s].frame_count; ++f) {
-        CODDYAC_TRY(reconstruct_source_positions(*topology, *segment, f, decoded));
-        const float* original = animation.frame_positions(global + segments[s].first_frame + f);
-        double centroid[3] = {0, 0, 0};
-        for (uint32_t v = 0; v < S; ++v) {
-          for (int k = 0; k < 3; ++k) centroid[k] += original[size_t(v) * 3 + k];
-        }
-        for (double& x : centroid) x /= S;
-        for (uint32_t v = 0; v < S; ++v) {
-          double e = 0.0;
-          for (int k = 0; k < 3; ++k) {
-            double d = double(original[size_t(v) * 3 + k]) - decoded[size_t(v) * 3 + k];
-            double r = double(original[size_t(v) * 3 + k]) - centroid[k];
-            e += d * d;
-            spread_squared += r * r;
-          }
-          error_squared += e;
-          max_error_squared = std::max(max_error_squared, e);
-        }
+      const size_t first = size_t(global) + segments[s].first_frame;
+      if ((first + segment->frame_count) * frame_floats > decoded.size()) {
+        return make_error(ErrorCode::internal, "cooked segments hold more frames than the source");
       }
+      std::span<float> out(decoded.data() + first * frame_floats, size_t(segment->frame_count) * frame_floats);
+      CODDYAC_TRY(reconstruct_source_frames(*topology, *segment, 0, segment->frame_count, out));
       if (options.progress) options.progress("verify", s + 1, uint32_t(segments.size()));
     }
     global += clip.frame_count;
   }
-  stats.kg_error_percent = spread_squared > 0 ? 100.0 * std::sqrt(error_squared / spread_squared) : 0.0;
+  stats.kg_error_percent = kg_error_percent(animation.positions, decoded, S, animation.total_frames());
+  double max_error_squared = 0.0;
+  for (size_t i = 0; i + 2 < decoded.size(); i += 3) {
+    double e = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double d = double(animation.positions[i + k]) - decoded[i + k];
+      e += d * d;
+    }
+    max_error_squared = std::max(max_error_squared, e);
+  }
   stats.max_error = std::sqrt(max_error_squared);
   return {};
 }
@@ -250,11 +246,12 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
   }
 
   // The geometry encoder meets its target per segment over welded vertices; the promise is over
-  // the whole asset in source vertices (seam duplicates weigh more). When the measured error is
-  // above the target, encode again with the target scaled down by the overshoot.
+  // the whole asset in source vertices, where seam duplicates weigh more. When the measured error
+  // is above the target, encode again, with the segment target divided by the observed ratio of
+  // source-space to welded-space error (and a 2 % margin, as that ratio moves a little).
   CookResult result;
   double segment_target = options.target_kg_error_percent;
-  constexpr int kMaxAttempts = 4;
+  constexpr int kMaxAttempts = 6;
   for (int attempt = 1;; ++attempt) {
     auto bytes = build_asset(contents);
     if (!bytes) return make_error(ErrorCode::internal, "laying out the asset: " + bytes.error().message);
@@ -267,7 +264,10 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
     CODDYAC_TRY(verify(result.bytes, animation, mesh, stats, options));
     const bool over_target = !options.explicit_parameters && stats.kg_error_percent > options.target_kg_error_percent;
     if (!over_target || attempt == kMaxAttempts) break;
-    segment_target *= 0.995 * options.target_kg_error_percent / stats.kg_error_percent;
+    double welded_error = 0.0;
+    for (const SegmentStats& segment : stats.segments) welded_error = std::max(welded_error, segment.kg_error_percent);
+    const double seam_ratio = welded_error > 0.0 ? std::max(1.0, stats.kg_error_percent / welded_error) : 1.0;
+    segment_target = std::min(segment_target * 0.99, 0.98 * options.target_kg_error_percent / seam_ratio);
     CODDYAC_TRY(encode_segments(animation, mesh, plan, options, segment_target, contents, stats));
   }
   result.stats = std::move(stats);
