@@ -7,6 +7,7 @@
 
 #include "asset/container.h"
 #include "asset/crc32c.h"
+#include "geometry/vertex_prediction.h"
 
 #include <gtest/gtest.h>
 
@@ -227,6 +228,35 @@ TEST(AssetRoundTrip, MappedFileMatchesMemory) {
   EXPECT_EQ(segment->basis, memory_segment->basis);
   EXPECT_FALSE(Asset::open_file((dir / "missing.cmp").string()).ok());
   std::filesystem::remove_all(dir);
+}
+
+// Property: the prediction plan decode_topology builds once gives the same segments as one built
+// per call (a topology without it); a plan that does not follow the connectivity is refused.
+TEST(AssetRoundTrip, SharedPredictionPlanDecodesTheSameSegments) {
+  Fixture fx = make_fixture();
+  auto bytes = cooker::build_asset(fx.contents);
+  ASSERT_TRUE(bytes.ok());
+  auto asset = Asset::open_memory(*bytes);
+  ASSERT_TRUE(asset.ok());
+  auto topology = asset->decode_topology();
+  ASSERT_TRUE(topology.ok());
+  ASSERT_NE(topology->prediction_plan, nullptr);
+  Topology without_plan = *topology;
+  without_plan.prediction_plan.reset();
+  for (uint32_t s = 0; s < asset->segments().size(); ++s) {
+    auto shared = asset->decode_segment(s, *topology);
+    auto rebuilt = asset->decode_segment(s, without_plan);
+    ASSERT_TRUE(shared.ok() && rebuilt.ok());
+    EXPECT_EQ(shared->coefficients, rebuilt->coefficients);
+    EXPECT_EQ(shared->basis, rebuilt->basis);
+    EXPECT_EQ(shared->mean, rebuilt->mean);
+  }
+  // A plan from another mesh (here: of no rows) is caught before decoding.
+  Topology stale = *topology;
+  stale.prediction_plan = std::make_shared<const geometry::VertexPredictionPlan>();
+  auto refused = asset->decode_segment(0, stale);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::invalid_argument);
 }
 
 // Property: every single-byte change and every truncation of a real asset is refused at open.

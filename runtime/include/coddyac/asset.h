@@ -29,6 +29,10 @@
 
 namespace coddyac {
 
+namespace geometry {
+struct VertexPredictionPlan;  // runtime internal: the order and predictors of geometry decoding
+}
+
 struct ClipInfo {
   std::string name;
   float frames_per_second = 30.0f;
@@ -69,6 +73,10 @@ struct Topology {
   uint32_t vertex_count = 0;              // welded vertices: rows of every DecodedSegment
   std::vector<uint32_t> triangles;        // over vertices, 3 per triangle, input orientation
   DecodedConnectivity connectivity;       // what the geometry decoder follows
+  // Built from `connectivity` by Asset::decode_topology and shared by every decode_segment (it
+  // costs about a tenth of a segment's decoding); decode_segment builds one when it is empty.
+  // Opaque; it must follow `connectivity`: reset it after changing that.
+  std::shared_ptr<const geometry::VertexPredictionPlan> prediction_plan;
 
   std::vector<uint32_t> render_to_vertex;  // render vertex -> vertex
   std::vector<uint32_t> render_triangles;  // over render vertices, in material range order

@@ -6,6 +6,7 @@
 #include "asset/mapped_file.h"
 
 #include "geometry/geometry_decoder.h"
+#include "geometry/vertex_prediction.h"
 
 #include <algorithm>
 #include <map>
@@ -205,6 +206,11 @@ Result<Topology> Asset::decode_topology() const {
   for (uint32_t v : c.input_vertex) {
     if (v >= counts.vertex_count) return corrupt("TOPO: decoded vertex maps outside the mesh");
   }
+  {
+    auto plan = geometry::build_vertex_prediction(c);
+    if (!plan) return corrupt("TOPO: " + plan.error().message);
+    topology.prediction_plan = std::make_shared<const geometry::VertexPredictionPlan>(std::move(plan.value()));
+  }
   topology.triangles.resize(c.triangles.size());
   for (size_t i = 0; i < c.triangles.size(); ++i) {
     if (c.triangles[i] >= c.decoded_vertex_count()) return corrupt("TOPO: triangle index out of range");
@@ -267,7 +273,11 @@ Result<DecodedSegment> Asset::decode_segment(uint32_t segment, const Topology& t
   limits.max_bases = impl.limits.max_bases;
   limits.max_decoded_bytes = impl.limits.max_decoded_segment_bytes;
   std::string what = "segment " + std::to_string(segment) + ": ";
-  auto decoded = decode_geometry(impl.chunk(impl.geometry[segment]), topology.connectivity, limits);
+  const std::span<const uint8_t> bytes = impl.chunk(impl.geometry[segment]);
+  const geometry::VertexPredictionPlan* plan = topology.prediction_plan.get();
+  if (plan && plan->row_count != topology.connectivity.input_vertex_count)
+    return make_error(ErrorCode::invalid_argument, "topology's prediction plan does not follow its connectivity");
+  auto decoded = plan ? decode_geometry(bytes, *plan, limits) : decode_geometry(bytes, topology.connectivity, limits);
   if (!decoded) return make_error(decoded.error().code, what + decoded.error().message);
   const DecodedSegment& s = *decoded;
   if (s.vertex_count != impl.counts.vertex_count || s.frame_count != info.frame_count ||

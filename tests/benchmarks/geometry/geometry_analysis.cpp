@@ -92,6 +92,64 @@ int main(int argc, char** argv) {
   std::printf("  mean+basis (+zero coefficients) %zu bytes = %.3f bpfv\n", only_basis,
               8.0 * double(only_basis) / (double(seq->vertex_count) * seq->frame_count));
 
+  // Temporal vectors (mean, then basis k): ideal adaptive cost of the residuals of the chosen
+  // fixed predictor against a least-squares linear predictor of order p over the same axis' earlier
+  // frames (fitted on the vector itself; its p coefficients would cost ~12 bits each).
+  {
+    const size_t values = size_t(seq->frame_count) * 3;
+    double fixed_total = 0, lpc_total[4] = {0, 0, 0, 0};
+    const int orders[4] = {2, 4, 8, 16};
+    for (uint32_t j = 0; j <= K; ++j) {
+      const int32_t* v = j == 0 ? basis->mean.data() : &basis->basis[size_t(j - 1) * values];
+      CountModel fixed;
+      double fixed_bits = 0;
+      for (size_t i = 0; i < values; ++i)
+        fixed_bits += fixed.cost(int32_t(v[i] - geometry::predict_in_time(v, i, basis->predictors[j])));
+      fixed_total += fixed_bits;
+      double best_lpc = fixed_bits;
+      for (int oi = 0; oi < 4; ++oi) {
+        const int p = orders[oi];
+        // Normal equations over i >= 3p (same axis: lags 3, 6, ... 3p).
+        std::vector<double> A(size_t(p) * p, 0.0), b(size_t(p), 0.0), w(size_t(p), 0.0);
+        for (size_t i = size_t(3 * p); i < values; ++i)
+          for (int a = 0; a < p; ++a) {
+            b[size_t(a)] += double(v[i]) * v[i - 3 * size_t(a + 1)];
+            for (int c = 0; c < p; ++c) A[size_t(a) * p + c] += double(v[i - 3 * size_t(a + 1)]) * v[i - 3 * size_t(c + 1)];
+          }
+        for (int a = 0; a < p; ++a) A[size_t(a) * p + a] += 1e-6 * (A[size_t(a) * p + a] + 1.0);
+        // Gaussian elimination.
+        for (int c = 0; c < p; ++c) {
+          for (int r = c + 1; r < p; ++r) {
+            const double f = A[size_t(r) * p + c] / A[size_t(c) * p + c];
+            for (int cc = c; cc < p; ++cc) A[size_t(r) * p + cc] -= f * A[size_t(c) * p + cc];
+            b[size_t(r)] -= f * b[size_t(c)];
+          }
+        }
+        for (int r = p - 1; r >= 0; --r) {
+          double sum = b[size_t(r)];
+          for (int cc = r + 1; cc < p; ++cc) sum -= A[size_t(r) * p + cc] * w[size_t(cc)];
+          w[size_t(r)] = sum / A[size_t(r) * p + r];
+        }
+        CountModel m;
+        double bits = 12.0 * p;
+        for (size_t i = 0; i < values; ++i) {
+          double pred = 0;
+          if (i >= size_t(3 * p))
+            for (int a = 0; a < p; ++a) pred += w[size_t(a)] * v[i - 3 * size_t(a + 1)];
+          else
+            pred = double(geometry::predict_in_time(v, i, basis->predictors[j]));
+          bits += m.cost(int32_t(v[i] - std::llround(pred)));
+        }
+        lpc_total[oi] += std::min(bits, fixed_bits);
+        best_lpc = std::min(best_lpc, bits);
+      }
+      if (j < 6 || j % 16 == 0 || j == K)
+        std::printf("  temporal %3u predictor %d: %.2f bits/value, best LPC %.2f\n", j, int(basis->predictors[j]),
+                    fixed_bits / double(values), best_lpc / double(values));
+    }
+    std::printf("  temporal vectors ideal bits: fixed %.0f; LPC (or fixed) order 2 %.0f, 4 %.0f, 8 %.0f, 16 %.0f\n",
+                fixed_total, lpc_total[0], lpc_total[1], lpc_total[2], lpc_total[3]);
+  }
   const uint32_t V = seq->vertex_count;
   const int32_t* q = coefficients->values.data();
   // Residual of each row and k under weighted parallelogram w (in quarters) for parallelogram rows.
