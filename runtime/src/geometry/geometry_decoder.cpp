@@ -38,6 +38,7 @@ struct CoefficientStream {
   std::vector<uint8_t> weights, shifts;
   std::vector<geometry::ResidualModel> models;  // kPredictionContexts x columns
   std::vector<int64_t> predictions;
+  std::vector<int64_t> bends;
   std::vector<uint32_t> sums;
   std::vector<uint8_t> sign_contexts;
   bool out_of_memory = false;
@@ -49,15 +50,17 @@ struct CoefficientStream {
 [[gnu::always_inline]] inline void prepare_row(CoefficientStream& s, const geometry::VertexPrediction& entry,
                                                const uint32_t* more_refs, uint32_t neighbours) {
   geometry::ResidualNeighbourhood(s.magnitudes.data(), s.columns, entry.ref, neighbours).sums(s.columns, s.sums.data());
-  geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
   if (entry.kind != geometry::PredictorKind::parallelogram) {
+    geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
     for (uint32_t i = 0; i < s.columns; ++i) s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], 0));
     return;
   }
+  int64_t* bends = s.bends.data();
+  geometry::predict_parallelogram_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(),
+                                      s.predictions.data(), bends);
   for (uint32_t i = 0; i < s.columns; ++i) {
-    const int64_t bend = geometry::prediction_bend(entry, more_refs, s.values.data() + i, s.columns);
-    s.sums[i] += geometry::bend_activity_of(entry, bend, s.shifts[i]);
-    s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], bend));
+    s.sums[i] += geometry::bend_activity_of(entry, bends[i], s.shifts[i]);
+    s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], bends[i]));
   }
 }
 
@@ -268,6 +271,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       stream.values.assign(size_t(V) * stream.columns, 0);
       stream.magnitudes.assign(size_t(V) * stream.columns, 0);
       stream.predictions.resize(stream.columns);
+      stream.bends.resize(stream.columns);
       stream.sums.resize(stream.columns);
       stream.sign_contexts.resize(stream.columns);
       stream.weights.resize(stream.columns);
