@@ -104,6 +104,19 @@ void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionP
   s.decoder = decoder;
 }
 
+// The streams' working arrays (~5 bytes per coefficient), kept per calling thread between calls:
+// an asset decodes segment after segment, and faulting fresh pages in for every segment costs
+// about 3 % of its decoding. Given back after a call that needed more than this.
+constexpr size_t kKeptScratchBytes = size_t(32) << 20;
+
+size_t scratch_bytes(const std::vector<CoefficientStream>& streams) {
+  size_t bytes = 0;
+  for (const CoefficientStream& s : streams)
+    bytes += s.values.capacity() * sizeof(int32_t) + s.magnitudes.capacity() +
+             s.models.capacity() * sizeof(geometry::ResidualModel);
+  return bytes;
+}
+
 // Decodes one stream: its temporal vectors (into the segment's mean and basis, disjoint ranges
 // per vector), then its coefficients. Streams share nothing, so workers run them concurrently.
 struct SegmentDecoder {
@@ -113,7 +126,7 @@ struct SegmentDecoder {
   size_t values = 0;  // 3F
   float mean_step = 1.0f;
   const float* basis_steps = nullptr;  // K
-  std::vector<CoefficientStream> streams;
+  std::vector<CoefficientStream>& streams;
   DecodedSegment* segment = nullptr;
 
   void decode_stream(uint32_t s) {
@@ -134,7 +147,7 @@ struct SegmentDecoder {
     // The models (~1.8 KB per coefficient) only once the temporal vectors decoded: a truncated
     // stream with a large declared K is refused before this allocation.
     try {
-      stream.models.resize(size_t(geometry::kPredictionContexts) * stream.columns);
+      stream.models.assign(size_t(geometry::kPredictionContexts) * stream.columns, geometry::ResidualModel{});
     } catch (const std::bad_alloc&) {
       stream.out_of_memory = true;
       return;
@@ -258,7 +271,14 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   segment.frame_count = F;
   segment.basis_count = K;
   const geometry::StreamLayout layout{S};
-  SegmentDecoder decoder{plan, layout, K, values, mean_step, basis_steps.data(), {}, &segment};
+  thread_local std::vector<CoefficientStream> scratch;
+  struct GiveBackLargeScratch {
+    std::vector<CoefficientStream>& streams;
+    ~GiveBackLargeScratch() {
+      if (scratch_bytes(streams) > kKeptScratchBytes) std::vector<CoefficientStream>().swap(streams);
+    }
+  } give_back{scratch};
+  SegmentDecoder decoder{plan, layout, K, values, mean_step, basis_steps.data(), scratch, &segment};
   try {
     segment.mean.resize(values);
     segment.basis.resize(values * K);
@@ -266,6 +286,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
     decoder.streams.resize(S);
     for (uint32_t s = 0; s < S; ++s) {
       CoefficientStream& stream = decoder.streams[s];
+      stream.out_of_memory = false;
       stream.decoder.reset(stream_bytes[s]);
       stream.columns = layout.columns(s, K);
       stream.values.assign(size_t(V) * stream.columns, 0);

@@ -27,7 +27,8 @@ struct GeometryLimits {
 // coefficients are predicted along its traversal). Rows of the result are in input vertex order.
 // Safe for untrusted input: counts are checked against the bytes and limits before allocating.
 // Thread-safe (no shared state); with limits.threads > 1 it starts worker threads and joins them
-// before returning.
+// before returning. Memory: besides the result, each calling thread keeps its working arrays
+// (about 5 bytes per coefficient) for the next call, unless they exceeded 32 MiB.
 Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const DecodedConnectivity& connectivity,
                                        const GeometryLimits& limits = {});
 
