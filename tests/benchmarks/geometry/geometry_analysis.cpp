@@ -231,6 +231,132 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("  second stage: %.0f -> %.0f bits\n", total_stage1, total_stage2);
+  // Static offset stage: the parallelogram residual trajectory is mostly one offset, constant
+  // over the frames (the rest shape's detail): r_k ~ G_k . e with G_k[a] the time sum of basis k's
+  // axis a / sqrt(F). Send e (3 values, step s coefficient steps, predicted by the refs' e), then
+  // the residuals r - G e. Ideal adaptive costs.
+  for (double es : {0.5, 1.0, 2.0, 4.0}) {
+    const uint32_t F = pca.frame_count;
+    std::vector<double> G(size_t(K) * 3, 0.0);
+    for (uint32_t k = 0; k < K; ++k)
+      for (uint32_t f = 0; f < F; ++f)
+        for (int a = 0; a < 3; ++a) G[size_t(k) * 3 + a] += pca.directions(3 * f + a, k) / std::sqrt(double(F));
+    double A[9] = {};
+    for (uint32_t k = 0; k < K; ++k)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) A[a * 3 + b] += G[size_t(k) * 3 + a] * G[size_t(k) * 3 + b];
+    // 3x3 inverse
+    double inv[9];
+    {
+      const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+      inv[0] = (A[4] * A[8] - A[5] * A[7]) / det; inv[1] = (A[2] * A[7] - A[1] * A[8]) / det; inv[2] = (A[1] * A[5] - A[2] * A[4]) / det;
+      inv[3] = (A[5] * A[6] - A[3] * A[8]) / det; inv[4] = (A[0] * A[8] - A[2] * A[6]) / det; inv[5] = (A[2] * A[3] - A[0] * A[5]) / det;
+      inv[6] = (A[3] * A[7] - A[4] * A[6]) / det; inv[7] = (A[1] * A[6] - A[0] * A[7]) / det; inv[8] = (A[0] * A[4] - A[1] * A[3]) / det;
+    }
+    std::vector<CountModel> before(K), after(K), offset(6);
+    std::vector<int32_t> e_of(size_t(V) * 3, 0);
+    double bits_before = 0, bits_after = 0, bits_offset = 0;
+    for (const auto& e : plan->entries) {
+      if (e.kind != geometry::PredictorKind::parallelogram) continue;
+      const int32_t* r = &residual[size_t(e.row) * K];
+      double gr[3] = {};
+      for (uint32_t k = 0; k < K; ++k)
+        for (int a = 0; a < 3; ++a) gr[a] += G[size_t(k) * 3 + a] * r[k];
+      int32_t eq[3];
+      for (int a = 0; a < 3; ++a) {
+        const double ea = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
+        eq[a] = int32_t(std::lround(ea / es));
+        // predicted from the refs' offsets (mean)
+        double pred = 0;
+        for (int i = 0; i < 3; ++i) pred += e_of[size_t(e.ref[i]) * 3 + a];
+        bits_offset += offset[size_t(a)].cost(eq[a] - int32_t(std::lround(pred / 3.0)));
+        e_of[size_t(e.row) * 3 + a] = eq[a];
+      }
+      for (uint32_t k = 0; k < K; ++k) {
+        const double g = (G[size_t(k) * 3] * eq[0] + G[size_t(k) * 3 + 1] * eq[1] + G[size_t(k) * 3 + 2] * eq[2]) * es;
+        bits_before += before[k].cost(r[k]);
+        bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
+      }
+    }
+    std::printf("  static offset stage (step %.1f): parallelogram rows %.0f bits -> %.0f + offsets %.0f = %.0f (%.1f %%)\n", es,
+                bits_before, bits_after, bits_offset, bits_after + bits_offset,
+                100.0 * (bits_after + bits_offset - bits_before) / bits_before);
+  }
+
+  // Local-frame offset stage (nonlinear, needs the refs' trajectories): the parallelogram
+  // residual is close to one offset fixed in the frame of the triangle ref0 ref1 ref2 as it moves.
+  // e (3 values, local axes: edge, in-plane normal, triangle normal) per row, least squares, then
+  // the residuals minus the projection of [R_f e]_f. Ideal adaptive costs, original positions.
+  for (double es : {1.0, 2.0, 4.0, -3.0, -4.0, -6.0, -8.0}) {
+    // es < 0: no offsets sent; e fitted to the first -es residuals of the row (decoded before
+    // the others), predicting the rest.
+    const uint32_t F = pca.frame_count;
+    const double unit = D * pca.diagonal;
+    const uint32_t J = es < 0 ? uint32_t(-es) : 0;
+    std::vector<CountModel> before(K), after(K), offset(6);
+    std::vector<int32_t> e_of(size_t(V) * 3, 0);
+    double bits_before = 0, bits_after = 0, bits_offset = 0;
+    std::vector<double> Gv(size_t(K) * 3);
+    for (const auto& e : plan->entries) {
+      if (e.kind != geometry::PredictorKind::parallelogram) continue;
+      const int32_t* r = &residual[size_t(e.row) * K];
+      std::fill(Gv.begin(), Gv.end(), 0.0);
+      for (uint32_t f = 0; f < F; ++f) {
+        auto P = [&](uint32_t row, int a) { return double(seq->positions[(size_t(f) * V + row) * 3 + a]); };
+        double x[3], t[3], n[3], y[3];
+        for (int a = 0; a < 3; ++a) { x[a] = P(e.ref[1], a) - P(e.ref[0], a); t[a] = P(e.ref[2], a) - P(e.ref[0], a); }
+        n[0] = x[1] * t[2] - x[2] * t[1]; n[1] = x[2] * t[0] - x[0] * t[2]; n[2] = x[0] * t[1] - x[1] * t[0];
+        double lx = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) + 1e-30, ln = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) + 1e-30;
+        for (int a = 0; a < 3; ++a) { x[a] /= lx; n[a] /= ln; }
+        y[0] = n[1] * x[2] - n[2] * x[1]; y[1] = n[2] * x[0] - n[0] * x[2]; y[2] = n[0] * x[1] - n[1] * x[0];
+        const double* axes[3] = {x, y, n};
+        for (uint32_t k = 0; k < K; ++k)
+          for (int j = 0; j < 3; ++j)
+            Gv[size_t(k) * 3 + j] += (pca.directions(3 * f, k) * axes[j][0] + pca.directions(3 * f + 1, k) * axes[j][1] +
+                                      pca.directions(3 * f + 2, k) * axes[j][2]) / std::sqrt(double(F));
+      }
+      (void)unit;
+      double A[9] = {}, gr[3] = {};
+      for (uint32_t k = 0; k < (J ? std::min(J, K) : K); ++k)
+        for (int a = 0; a < 3; ++a) {
+          gr[a] += Gv[size_t(k) * 3 + a] * r[k];
+          for (int b = 0; b < 3; ++b) A[a * 3 + b] += Gv[size_t(k) * 3 + a] * Gv[size_t(k) * 3 + b];
+        }
+      for (int a = 0; a < 3; ++a) A[a * 3 + a] += 1e-9;
+      const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+      double inv[9];
+      inv[0] = (A[4] * A[8] - A[5] * A[7]) / det; inv[1] = (A[2] * A[7] - A[1] * A[8]) / det; inv[2] = (A[1] * A[5] - A[2] * A[4]) / det;
+      inv[3] = (A[5] * A[6] - A[3] * A[8]) / det; inv[4] = (A[0] * A[8] - A[2] * A[6]) / det; inv[5] = (A[2] * A[3] - A[0] * A[5]) / det;
+      inv[6] = (A[3] * A[7] - A[4] * A[6]) / det; inv[7] = (A[1] * A[6] - A[0] * A[7]) / det; inv[8] = (A[0] * A[4] - A[1] * A[3]) / det;
+      int32_t eq[3];
+      if (J) {
+        double ef[3];
+        for (int a = 0; a < 3; ++a) ef[a] = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
+        for (uint32_t k = 0; k < K; ++k) {
+          const double g = k < J ? 0.0 : Gv[size_t(k) * 3] * ef[0] + Gv[size_t(k) * 3 + 1] * ef[1] + Gv[size_t(k) * 3 + 2] * ef[2];
+          bits_before += before[k].cost(r[k]);
+          bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
+        }
+        continue;
+      }
+      for (int a = 0; a < 3; ++a) {
+        const double ea = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
+        eq[a] = int32_t(std::lround(ea / es));
+        double pred = 0;
+        for (int i = 0; i < 3; ++i) pred += e_of[size_t(e.ref[i]) * 3 + a];
+        bits_offset += offset[size_t(a)].cost(eq[a] - int32_t(std::lround(pred / 3.0)));
+        e_of[size_t(e.row) * 3 + a] = eq[a];
+      }
+      for (uint32_t k = 0; k < K; ++k) {
+        const double g = (Gv[size_t(k) * 3] * eq[0] + Gv[size_t(k) * 3 + 1] * eq[1] + Gv[size_t(k) * 3 + 2] * eq[2]) * es;
+        bits_before += before[k].cost(r[k]);
+        bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
+      }
+    }
+    std::printf("  local-frame offset stage (step %.1f): parallelogram rows %.0f bits -> %.0f + offsets %.0f = %.0f (%.1f %%)\n", es,
+                bits_before, bits_after, bits_offset, bits_after + bits_offset,
+                100.0 * (bits_after + bits_offset - bits_before) / bits_before);
+  }
   const double vf = double(V) * seq->frame_count;
   std::printf("  coefficient bits (ideal adaptive): current %.0f (%.3f bpfv), best w per k %.0f (%.3f), + nbr ctx %.0f (%.3f), + k-1 ctx %.0f (%.3f)\n",
               total_current, total_current / vf, total_best_w, total_best_w / vf, total_ctx, total_ctx / vf, total_ctx2, total_ctx2 / vf);
