@@ -38,30 +38,18 @@ struct CoefficientStream {
   std::vector<uint8_t> weights, shifts;
   std::vector<geometry::ResidualModel> models;  // kPredictionContexts x columns
   std::vector<int64_t> predictions;
-  std::vector<int64_t> bends;
   std::vector<uint32_t> sums;
   std::vector<uint8_t> sign_contexts;
   bool out_of_memory = false;
 };
 
-// Everything of one row that depends only on earlier rows (no dependence on the coder): the
-// neighbours' magnitude sums (with the bend's activity), the predictions and the sign contexts.
-// The bend is computed once per value for both.
+// Everything of a row that is not a parallelogram row that depends only on earlier rows (no
+// dependence on the coder): the neighbours' magnitude sums, the predictions, the sign contexts.
 [[gnu::always_inline]] inline void prepare_row(CoefficientStream& s, const geometry::VertexPrediction& entry,
                                                const uint32_t* more_refs, uint32_t neighbours) {
   geometry::ResidualNeighbourhood(s.magnitudes.data(), s.columns, entry.ref, neighbours).sums(s.columns, s.sums.data());
-  if (entry.kind != geometry::PredictorKind::parallelogram) {
-    geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
-    for (uint32_t i = 0; i < s.columns; ++i) s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], 0));
-    return;
-  }
-  int64_t* bends = s.bends.data();
-  geometry::predict_parallelogram_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(),
-                                      s.predictions.data(), bends);
-  for (uint32_t i = 0; i < s.columns; ++i) {
-    s.sums[i] += geometry::bend_activity_of(entry, bends[i], s.shifts[i]);
-    s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], bends[i]));
-  }
+  geometry::predict_row(entry, more_refs, s.values.data(), s.columns, s.weights.data(), s.predictions.data());
+  for (uint32_t i = 0; i < s.columns; ++i) s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], 0));
 }
 
 // One value of a row: the residual from the stream's coder, the context from the row's earlier
@@ -82,6 +70,74 @@ struct CoefficientStream {
   own.add(row_magnitude[i]);
 }
 
+// A parallelogram row of N parallelograms, each value's prediction, bend and contexts computed
+// just before its residual: they depend only on earlier rows, so the processor works them out
+// while the coder's decisions for the previous values are still in flight (computed as a batch
+// before the row, they would wait for the row before to finish). Same integers as
+// geometry::predict_weighted and prediction_bend (both linear in the parallelograms: with S_ab
+// the sum of ref0 + ref1 and S_c of ref2 over them, the bend is S_ab - 2 S_c and the weighted
+// sum 4 S_ab + w bend).
+template <uint32_t N>
+[[gnu::always_inline]] inline void decode_parallelogram_row(entropy::RangeDecoder& decoder, CoefficientStream& s,
+                                                            geometry::ResidualModel* models,
+                                                            const geometry::VertexPrediction& entry,
+                                                            const uint32_t* more_refs, int32_t* row,
+                                                            uint8_t* row_magnitude) {
+  const uint32_t columns = s.columns;
+  const int32_t* values = s.values.data();
+  const uint8_t* magnitudes = s.magnitudes.data();
+  const int32_t* a[N];
+  const int32_t* b[N];
+  const int32_t* c[N];
+  a[0] = values + size_t(entry.ref[0]) * columns;
+  b[0] = values + size_t(entry.ref[1]) * columns;
+  c[0] = values + size_t(entry.ref[2]) * columns;
+  const uint32_t* m = more_refs + entry.more;
+  for (uint32_t j = 1; j < N; ++j, m += 3) {
+    a[j] = values + size_t(m[0]) * columns;
+    b[j] = values + size_t(m[1]) * columns;
+    c[j] = values + size_t(m[2]) * columns;
+  }
+  const uint8_t* ma = magnitudes + size_t(entry.ref[0]) * columns;
+  const uint8_t* mb = magnitudes + size_t(entry.ref[1]) * columns;
+  const uint8_t* mc = magnitudes + size_t(entry.ref[2]) * columns;
+  const uint8_t* weights = s.weights.data();
+  const uint8_t* shifts = s.shifts.data();
+  geometry::RowActivity own;
+  for (uint32_t i = 0; i < columns; ++i) {
+    int64_t ab = 0, cc = 0;
+    for (uint32_t j = 0; j < N; ++j) {
+      ab += int64_t(a[j][i]) + b[j][i];
+      cc += c[j][i];
+    }
+    const int64_t bend = ab - 2 * cc;
+    const int64_t sum = 4 * ab + int64_t(weights[i]) * bend;
+    int64_t prediction;
+    if constexpr (N == 1) {
+      prediction = (sum + 4) >> 3;
+    } else if constexpr (N == 2) {
+      prediction = (sum + 8) >> 4;
+    } else if constexpr (N == 4) {
+      prediction = (sum + 16) >> 5;
+    } else {
+      prediction = geometry::floor_divide(sum + 4 * int64_t(N), 8 * int64_t(N));
+    }
+    const int shift = shifts[i];
+    const uint32_t activity = uint32_t(ma[i]) + mb[i] + mc[i] + geometry::bend_activity_of(entry, bend, shift);
+    const int context = own.context(activity, 3);
+    const int32_t residual = geometry::decode_residual(decoder, models[i], context, shift,
+                                                       geometry::sign_context(prediction, bend));
+    int64_t value = prediction + residual;
+    if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
+      decoder.mark_corrupt();
+      value = 0;
+    }
+    row[i] = int32_t(value);
+    row_magnitude[i] = geometry::context_magnitude(residual, shift);
+    own.add(row_magnitude[i]);
+  }
+}
+
 // The coefficient residuals of one stream in plan order. Flattened so that the range decoder's
 // bit decoding is inlined into this loop (the hot path of decoding); the decoder is a local copy
 // so that its state stays in registers.
@@ -93,12 +149,21 @@ void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionP
   const uint32_t* more_refs = plan.more_refs.data();
   for (const geometry::VertexPrediction& entry : plan.entries) {
     geometry::ResidualModel* models = &s.models[size_t(geometry::prediction_context(entry.kind)) * s.columns];
-    const uint32_t neighbours = geometry::reference_count(entry.kind);
-    prepare_row(s, entry, more_refs, neighbours);
     int32_t* row = &s.values[size_t(entry.row) * s.columns];
     uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
-    geometry::RowActivity own;
-    for (uint32_t i = 0; i < s.columns; ++i) decode_value(decoder, s, models, neighbours, own, row, row_magnitude, i);
+    if (entry.kind == geometry::PredictorKind::parallelogram) {
+      switch (entry.parallelograms) {
+        case 1: decode_parallelogram_row<1>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
+        case 2: decode_parallelogram_row<2>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
+        case 3: decode_parallelogram_row<3>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
+        default: decode_parallelogram_row<4>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
+      }
+    } else {
+      const uint32_t neighbours = geometry::reference_count(entry.kind);
+      prepare_row(s, entry, more_refs, neighbours);
+      geometry::RowActivity own;
+      for (uint32_t i = 0; i < s.columns; ++i) decode_value(decoder, s, models, neighbours, own, row, row_magnitude, i);
+    }
     if (decoder.failed()) break;
   }
   s.decoder = decoder;
@@ -292,7 +357,6 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       stream.values.assign(size_t(V) * stream.columns, 0);
       stream.magnitudes.assign(size_t(V) * stream.columns, 0);
       stream.predictions.resize(stream.columns);
-      stream.bends.resize(stream.columns);
       stream.sums.resize(stream.columns);
       stream.sign_contexts.resize(stream.columns);
       stream.weights.resize(stream.columns);

@@ -127,56 +127,6 @@ inline void predict_row(const VertexPrediction& entry, const uint32_t* more_refs
   for (uint32_t k = 0; k < K; ++k) out[k] = predict_weighted(entry, more_refs, values + k, K, weights[k]);
 }
 
-// predict_row and prediction_bend of every coefficient of a parallelogram entry's row at once.
-// Both are linear in the parallelograms: with S_ab = sum of ref0 + ref1 and S_c = sum of ref2 over
-// them, the bend is S_ab - 2 S_c and the weighted prediction (4 S_ab + w bend) / (8 n), rounded
-// as predict_weighted rounds (the same integers). Loops over k without calls or divisions per
-// value: the decoder computes this for every row before its residuals.
-inline void predict_parallelogram_row(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
-                                      uint32_t K, const uint8_t* weights, int64_t* predictions, int64_t* bends) {
-  const uint32_t n = entry.parallelograms;
-  const uint32_t* m = more_refs + entry.more;
-  auto row = [&](uint32_t r) { return values + size_t(r) * K; };
-  {
-    const int32_t* a = row(entry.ref[0]);
-    const int32_t* b = row(entry.ref[1]);
-    const int32_t* c = row(entry.ref[2]);
-    for (uint32_t k = 0; k < K; ++k) {
-      predictions[k] = int64_t(a[k]) + b[k];  // S_ab for now
-      bends[k] = c[k];                         // S_c for now
-    }
-  }
-  for (uint32_t i = 1; i < n; ++i, m += 3) {
-    const int32_t* a = row(m[0]);
-    const int32_t* b = row(m[1]);
-    const int32_t* c = row(m[2]);
-    for (uint32_t k = 0; k < K; ++k) {
-      predictions[k] += int64_t(a[k]) + b[k];
-      bends[k] += c[k];
-    }
-  }
-  for (uint32_t k = 0; k < K; ++k) bends[k] = predictions[k] - 2 * bends[k];
-  // predictions[k] holds S_ab; the sum of the weighted parallelograms is 4 S_ab + w bend.
-  switch (n) {
-    case 1:
-      for (uint32_t k = 0; k < K; ++k)
-        predictions[k] = (4 * predictions[k] + int64_t(weights[k]) * bends[k] + 4) >> 3;
-      return;
-    case 2:
-      for (uint32_t k = 0; k < K; ++k)
-        predictions[k] = (4 * predictions[k] + int64_t(weights[k]) * bends[k] + 8) >> 4;
-      return;
-    case 4:
-      for (uint32_t k = 0; k < K; ++k)
-        predictions[k] = (4 * predictions[k] + int64_t(weights[k]) * bends[k] + 16) >> 5;
-      return;
-    default:
-      for (uint32_t k = 0; k < K; ++k)
-        predictions[k] = floor_divide(4 * predictions[k] + int64_t(weights[k]) * bends[k] + 4 * int64_t(n), 8 * int64_t(n));
-      return;
-  }
-}
-
 // Sign context of a coefficient's residual: the sign of its prediction and the sign of the bend
 // (the full parallelograms minus the edge midpoints, 0 for other predictor kinds), 3 x 3 values.
 // Measured: the residual's sign follows both (predictions overshoot in magnitude; the weighted
