@@ -49,6 +49,47 @@ TEST(GeometryRateControl, MeetsTheTargetErrorMeasuredByDecoding) {
   }
 }
 
+// Property: with vertex weights (welded seams), the target holds for the KG error over the
+// source vertices, each weighted vertex repeated as often as its weight says, and is approached
+// (not met by a wide margin); the weights are checked.
+TEST(GeometryRateControl, WeightedVerticesMeetTheTargetOverTheSourceVertices) {
+  Data d = make_data(24, 20, 40);
+  const uint32_t V = d.mesh.vertex_count;
+  std::vector<float> weights(V, 1.0f);
+  for (uint32_t v = 0; v < V; v += 5) weights[v] = float(2 + v % 3);  // every fifth vertex on a seam
+  cooker::SegmentFrames frames = d.view();
+  frames.weights = weights;
+  const double target = 0.3;
+  auto r = cooker::encode_geometry_for_error(frames, d.connectivity, target);
+  ASSERT_TRUE(r) << r.error().describe();
+  EXPECT_LE(r->kg_error_percent, target);
+  EXPECT_GT(r->kg_error_percent, 0.9 * target);
+  // The source vertices: each vertex repeated weight times.
+  auto decoded = decode_geometry(r->bytes, d.connectivity);
+  ASSERT_TRUE(decoded);
+  std::vector<float> original, reconstructed, frame(size_t(V) * 3);
+  uint32_t source_vertices = 0;
+  for (float w : weights) source_vertices += uint32_t(w);
+  for (uint32_t f = 0; f < d.frames; ++f) {
+    decoded->reconstruct_frame(f, frame);
+    for (uint32_t v = 0; v < V; ++v)
+      for (uint32_t copy = 0; copy < uint32_t(weights[v]); ++copy)
+        for (int a = 0; a < 3; ++a) {
+          original.push_back(d.positions[(size_t(f) * V + v) * 3 + a]);
+          reconstructed.push_back(frame[size_t(v) * 3 + a]);
+        }
+  }
+  EXPECT_NEAR(cooker::kg_error_percent(original, reconstructed, source_vertices, d.frames), r->kg_error_percent,
+              1e-6 * target);
+  // Wrong weights are refused.
+  std::vector<float> short_weights(V - 1, 1.0f), zero_weight(V, 1.0f);
+  zero_weight[3] = 0.0f;
+  frames.weights = short_weights;
+  EXPECT_FALSE(cooker::encode_geometry_for_error(frames, d.connectivity, target));
+  frames.weights = zero_weight;
+  EXPECT_FALSE(cooker::encode_geometry_for_error(frames, d.connectivity, target));
+}
+
 TEST(GeometryRateControl, ByteIdenticalWhateverTheThreadCount) {
   // 3F = 150 < V, so the covariance path with its blocked, parallel products is used.
   Data d = make_data(50, 50, 50);

@@ -122,11 +122,17 @@ Result<void> encode_segments(const SourceAnimation& animation, const PreparedMes
   stats.bytes_geometry = 0;
   GeometryEncodeOptions geometry_options;
   geometry_options.threads = std::max(1u, options.threads);
+  // The error is promised over the source vertices: a welded vertex counts as many times as the
+  // source vertices it stands for (UV seams), so the encoder meets the target where it is measured.
+  std::vector<float> weights(mesh.vertex_count, 0.0f);
+  for (uint32_t render : mesh.source_to_render) weights[mesh.render_to_vertex[render]] += 1.0f;
+  const bool weighted = std::any_of(weights.begin(), weights.end(), [](float w) { return w != 1.0f; });
   for (size_t s = 0; s < plan.size(); ++s) {
     const SegmentPlan& p = plan[s];
     if (options.progress) options.progress("geometry", uint32_t(s), uint32_t(plan.size()));
     std::vector<float> positions = welded_frames(animation, mesh, p.global_frame, p.frame_count);
-    SegmentFrames frames{mesh.vertex_count, p.frame_count, positions};
+    SegmentFrames frames{mesh.vertex_count, p.frame_count, positions,
+                         weighted ? std::span<const float>(weights) : std::span<const float>()};
     auto encoded = options.explicit_parameters
                        ? encode_geometry(frames, contents.connectivity, options.parameters, geometry_options)
                        : encode_geometry_for_error(frames, contents.connectivity, target_kg_error_percent,
@@ -245,10 +251,11 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
     contents.clips.push_back(std::move(clip));
   }
 
-  // The geometry encoder meets its target per segment over welded vertices; the promise is over
-  // the whole asset in source vertices, where seam duplicates weigh more. When the measured error
-  // is above the target, encode again, with the segment target divided by the observed ratio of
-  // source-space to welded-space error (and a 2 % margin, as that ratio moves a little).
+  // The geometry encoder meets its target per segment over the source vertices (welded vertices
+  // weighted by how many they stand for), so the whole asset meets it too. Only as a safety net
+  // (float rounding between the encoder's measure and the file's): when the measured error is
+  // above the target, encode again with the segment target divided by the observed ratio of
+  // asset to segment error (and a 2 % margin).
   CookResult result;
   double segment_target = options.target_kg_error_percent;
   constexpr int kMaxAttempts = 6;

@@ -14,14 +14,17 @@ namespace coddyac::cooker::geometry_detail {
 Result<void> validate_frames(const SegmentFrames& frames, const DecodedConnectivity& connectivity);
 
 struct MeasuredError {
-  double squared = 0.0;    // sum over frames and vertices of |p - p'|^2
+  double squared = 0.0;    // sum over frames and vertices of |p - p'|^2 (times the vertex weights)
   double max_error = 0.0;  // largest vertex displacement
 };
 // Reconstructs every frame of `segment` and compares with the original frames.
 MeasuredError measure_error(const SegmentFrames& frames, const DecodedSegment& segment, unsigned threads);
 
-// Denominator of the KG error: sum over frames of |p_i - centroid of frame f|^2.
+// Denominator of the KG error: sum over frames of |p_i - centroid of frame f|^2 (with the
+// vertex weights, in both the sum and the centroid: the source vertices' KG error).
 double kg_denominator(const SegmentFrames& frames);
+// Sum of the vertex weights (vertex_count without weights).
+double total_weight(const SegmentFrames& frames);
 
 // Decodes `bytes` (as the runtime will) and fills the result's error fields from that.
 Result<GeometryEncodeResult> finish_encoding(const SegmentFrames& frames, const geometry::VertexPredictionPlan& plan,

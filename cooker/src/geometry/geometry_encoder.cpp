@@ -34,6 +34,15 @@ Result<void> validate_frames(const SegmentFrames& frames, const DecodedConnectiv
                                                        " vertices");
   for (float v : frames.positions)
     if (!std::isfinite(v)) return make_error(ErrorCode::invalid_argument, "geometry: position not finite");
+  if (!frames.weights.empty()) {
+    if (frames.weights.size() != frames.vertex_count)
+      return make_error(ErrorCode::invalid_argument, "geometry: " + std::to_string(frames.weights.size()) +
+                                                         " vertex weights for " + std::to_string(frames.vertex_count) +
+                                                         " vertices");
+    for (float w : frames.weights)
+      if (!(w >= 1.0f) || !std::isfinite(w))
+        return make_error(ErrorCode::invalid_argument, "geometry: a vertex weight is not a finite number >= 1");
+  }
   return {};
 }
 
@@ -51,7 +60,7 @@ MeasuredError measure_error(const SegmentFrames& frames, const DecodedSegment& s
         double d = double(original[3 * i + a]) - double(decoded[3 * i + a]);
         d2 += d * d;
       }
-      e.squared += d2;
+      e.squared += frames.weight(i) * d2;
       e.max_error = std::max(e.max_error, std::sqrt(d2));
     }
     per_frame[f] = e;
@@ -64,17 +73,25 @@ MeasuredError measure_error(const SegmentFrames& frames, const DecodedSegment& s
   return total;
 }
 
+double total_weight(const SegmentFrames& frames) {
+  if (frames.weights.empty()) return double(frames.vertex_count);
+  double sum = 0.0;
+  for (float w : frames.weights) sum += double(w);
+  return sum;
+}
+
 double kg_denominator(const SegmentFrames& frames) {
   const uint32_t V = frames.vertex_count;
+  const double weight_sum = total_weight(frames);
   double sum = 0.0;
   for (uint32_t f = 0; f < frames.frame_count; ++f) {
     const float* p = &frames.positions[size_t(f) * V * 3];
     double c[3] = {0, 0, 0};
     for (uint32_t i = 0; i < V; ++i)
-      for (int a = 0; a < 3; ++a) c[a] += p[3 * i + a];
-    for (double& x : c) x /= double(V);
+      for (int a = 0; a < 3; ++a) c[a] += frames.weight(i) * p[3 * i + a];
+    for (double& x : c) x /= weight_sum;
     for (uint32_t i = 0; i < V; ++i)
-      for (int a = 0; a < 3; ++a) sum += (p[3 * i + a] - c[a]) * (p[3 * i + a] - c[a]);
+      for (int a = 0; a < 3; ++a) sum += frames.weight(i) * (p[3 * i + a] - c[a]) * (p[3 * i + a] - c[a]);
   }
   return sum;
 }

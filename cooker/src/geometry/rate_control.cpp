@@ -177,7 +177,11 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   if (!plan) return plan.error();
   const unsigned threads = std::max(1u, options.threads);
   const double denominator = kg_denominator(frames);
-  const double budget = std::pow(target_kg_error_percent / 100.0, 2.0) * denominator;
+  // The search's error estimates count every vertex once; with weights, the budget is scaled to
+  // that count (as if errors spread evenly over the vertices). The exact check below measures the
+  // weighted error and moves the steps to the target from there.
+  double budget = std::pow(target_kg_error_percent / 100.0, 2.0) * denominator;
+  if (!frames.weights.empty()) budget *= double(frames.vertex_count) / total_weight(frames);
 
   const uint32_t max_bases = GeometryLimits{}.max_bases;
   const TrajectoryPca pca =

@@ -19,6 +19,12 @@ struct SegmentFrames {
   uint32_t vertex_count = 0;
   uint32_t frame_count = 0;
   std::span<const float> positions;
+  // Optional, vertex_count values >= 1: how many vertices of the source each vertex stands for
+  // (a welded UV seam: 2 or more). The KG error (and so a target error) is then the one over the
+  // source vertices, each counted once. Empty: every vertex counts once.
+  std::span<const float> weights = {};
+
+  double weight(uint32_t vertex) const { return weights.empty() ? 1.0 : double(weights[vertex]); }
 };
 
 struct GeometryParams {
