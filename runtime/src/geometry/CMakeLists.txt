@@ -1,3 +1,8 @@
 coddyac_runtime_library(coddyac_geometry_decoder
   SOURCES vertex_prediction.cpp temporal_coding.cpp geometry_decoder.cpp segment_reconstruct.cpp
   DEPS coddyac_entropy)
+# GCC pairs the two probability estimates of each binary model into one SSE register at every
+# update (moves between general and vector registers around two scalar adds): ~8 extra
+# instructions per decision in the hot loops, 2 % of the decoding time.
+set_source_files_properties(temporal_coding.cpp geometry_decoder.cpp
+  PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>")
