@@ -12,7 +12,9 @@
 // the decoder never needs vertex offsets for S triangles. The builder tracks those orbits as it
 // glues: each corner gets a provisional vertex id (copied from the gate for the two gate corners,
 // new for the tip), and each later gluing of two edges unites the ids at both ends (union-find),
-// which is cheaper than walking every orbit afterwards.
+// which is cheaper than walking every orbit afterwards. Likewise the zip never swings around a
+// vertex to find the next free edge: the builder keeps the free edges in boundary loops (linked
+// both ways, updated at every gluing), and the edge the swing would reach is the next one there.
 //
 // Corner c of triangle t = c / 3; next(c) and prev(c) go around the triangle; the edge opposite c
 // runs from vertex(next(c)) to vertex(prev(c)). A new triangle t glued to gate corner g has its
@@ -23,6 +25,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace coddyac::connectivity {
@@ -87,6 +90,7 @@ class TraversalBuilder {
   // smallest provisional id); `vertex_count` is the number of vertices. Call once, after the last
   // gluing.
   const std::vector<uint32_t>& resolve_vertices(uint32_t& id_space, uint32_t& vertex_count) {
+    links_.reset();  // no more gluing: the room goes to what the caller allocates next
     const uint32_t ids = uint32_t(parent_.size());
     uint32_t roots = 0;
     for (uint32_t i = 0; i < ids; ++i) {
@@ -111,6 +115,10 @@ class TraversalBuilder {
     const uint32_t start = triangle_count_++;
     run_starts_.push_back(start);
     for (uint32_t k = 0; k < 3; ++k) corner_vertex_[3 * start + k] = new_vertex();
+    // Its three free edges form one boundary loop.
+    link(3 * start, 3 * start + 1);
+    link(3 * start + 1, 3 * start + 2);
+    link(3 * start + 2, 3 * start);
     source.start_run(start);
     if (!source.traverse_from_start(start)) return true;
     uint32_t gate = 3 * start;
@@ -126,6 +134,19 @@ class TraversalBuilder {
       opposite_[gate] = int32_t(tip + 1);
       opposite_[tip] = int32_t(gate_next);
       ++glued_pairs_;
+      // The boundary loop through the gate now runs through the right and left edges instead
+      // (glue_links for a gate glued to a new triangle: `tip` is never free).
+      {
+        const uint32_t before = links_[gate].prev, after = links_[gate].next;
+        if (before != gate) {
+          link(before, tip + 1);
+          link(tip + 1, tip + 2);
+          link(tip + 2, after);
+        } else {  // the gate was a loop of its own
+          link(tip + 1, tip + 2);
+          link(tip + 2, tip + 1);
+        }
+      }
       corner_vertex_[tip] = new_vertex();
       corner_vertex_[tip + 1] = corner_vertex_[gate_prev];
       corner_vertex_[tip + 2] = corner_vertex_[gate_next];
@@ -177,22 +198,27 @@ class TraversalBuilder {
  private:
   // Folds the free edge opposite c (which ends at vertex(prev(c))) onto the free edge that leaves
   // that vertex on the other side of its fan, then goes on at the far end of the glued edge.
-  // False when an explicit partner is invalid (corrupt input).
+  // False when an explicit partner is invalid (corrupt input). Both free edges come from the
+  // boundary links: exactly the ones the swings through glued edges around those vertices reach
+  // (as Rossignac's zip walks), in constant time.
   template <class Source>
   bool zip(uint32_t c, Source& source) {
     for (;;) {
-      uint32_t b = next_corner(c);
-      while (opposite_[b] >= 0) b = uint32_t(opposite_[b]);
+      // The free edge met by swinging around vertex(prev(c)) from next(c) through glued edges.
+      uint32_t b = links_[c].next;
       const int32_t kind = opposite_[b];
       if ((kind != kFreePassive && kind != kFreeSplitLeft) || !source.accept_zip(c, b, kind == kFreeSplitLeft)) {
         const uint32_t limit = 3 * triangle_count_;
         if (!source.explicit_partner(c, limit, b)) return true;
         if (b >= limit || b == c || opposite_[b] >= 0 || opposite_[b] == kGatePending) return false;
       }
+      // The free edge met by swinging around the other end, vertex(next(c)), from prev(c) the
+      // other way (through c and on around b's end when c is a loop of its own); b stops it.
+      uint32_t back = links_[c].prev;
+      if (back == c) back = links_[b].prev;
       glue(c, b);
-      c = prev_corner(c);
-      while (opposite_[c] >= 0 && c != b) c = next_corner(uint32_t(opposite_[c]));
-      if (opposite_[c] != kFreeZip) return true;
+      if (back == b || opposite_[back] != kFreeZip) return true;
+      c = back;
     }
   }
 
@@ -200,6 +226,15 @@ class TraversalBuilder {
     allocated_ = uint32_t(std::min<uint64_t>(std::max<uint64_t>(triangles, 1), capacity_ > 0 ? capacity_ : 1));
     opposite_.resize(size_t(allocated_) * 3, kFreePassive);
     corner_vertex_.resize(size_t(allocated_) * 3);
+    if (links_allocated_ < allocated_) {
+      // Uninitialised (every corner is linked when its triangle is made, so the memory is touched
+      // only as triangles are built), with room for up to 4 times more so that a stream that
+      // outgrows the first guess seldom has them moved.
+      links_allocated_ = uint32_t(std::min<uint64_t>(4 * uint64_t(allocated_), std::max(capacity_, allocated_)));
+      std::unique_ptr<Link[]> links(new Link[size_t(links_allocated_) * 3]);
+      if (links_) std::copy(links_.get(), links_.get() + size_t(triangle_count_) * 3, links.get());
+      links_ = std::move(links);
+    }
     parent_.reserve(size_t(allocated_) + 16);
   }
 
@@ -228,6 +263,7 @@ class TraversalBuilder {
   // The edge opposite c runs from vertex(next(c)) to vertex(prev(c)); the one opposite b the other
   // way round.
   void glue(uint32_t c, uint32_t b) {
+    glue_links(c, b);
     opposite_[c] = int32_t(next_corner(b));
     opposite_[b] = int32_t(next_corner(c));
     ++glued_pairs_;
@@ -235,12 +271,37 @@ class TraversalBuilder {
     unite(corner_vertex_[prev_corner(c)], corner_vertex_[next_corner(b)]);
   }
 
+  void link(uint32_t from, uint32_t to) {
+    links_[from].next = to;
+    links_[to].prev = from;
+  }
+  // Takes the free edges opposite c and b out of their boundary loops: the swing that reached c
+  // now goes on through c's new neighbour across to where the swing from next(b) went, and the
+  // one that reached b on to where the swing from next(c) went (past c or b themselves when
+  // either was a loop of its own; nothing is left when they were a loop of two).
+  void glue_links(uint32_t c, uint32_t b) {
+    const uint32_t c_next = links_[c].next, c_prev = links_[c].prev;
+    const uint32_t b_next = links_[b].next, b_prev = links_[b].prev;
+    if (c_prev != c && c_prev != b) link(c_prev, b_next == b ? c_next : b_next);
+    if (b_prev != b && b_prev != c) link(b_prev, c_next == c ? b_next : c_next);
+  }
+
   uint32_t capacity_ = 0;
-  uint32_t allocated_ = 0;  // triangles the tables have room for
+  uint32_t allocated_ = 0;        // triangles the tables have room for
+  uint32_t links_allocated_ = 0;  // triangles links_ has room for
   uint32_t triangle_count_ = 0;
   uint32_t glued_pairs_ = 0;
   std::vector<int32_t> opposite_;
   std::vector<uint32_t> corner_vertex_;
+  // The boundary loops of the free edges: for a free corner c, links_[c].next is the free corner
+  // whose edge the swing around vertex(prev(c)) meets first, starting at next(c) and stepping
+  // through glued edges (the zip's partner), and .prev the inverse. Kept up to date at every
+  // gluing so that zipping never walks around a vertex (meaningless for glued corners).
+  struct Link {
+    uint32_t next;
+    uint32_t prev;
+  };
+  std::unique_ptr<Link[]> links_;
   std::vector<uint32_t> parent_;
   std::vector<uint32_t> stack_;
   std::vector<uint32_t> run_starts_;
