@@ -48,6 +48,7 @@
 #include <coddyac/connectivity.h>
 
 #include <algorithm>
+#include <memory>
 #include <string>
 
 namespace coddyac {
@@ -100,6 +101,105 @@ Error corrupt(const std::string& what) { return make_error(ErrorCode::corrupt, "
 
 constexpr uint32_t kUnset = 0xFFFFFFFFu;
 constexpr uint32_t kDummyId = 0xFFFFFFFEu;
+
+// What the output numbering reads: the finished traversal.
+struct MapInput {
+  const uint32_t* corner_vertex;  // resolved vertex of every corner
+  uint32_t* output_vertex;        // per resolved vertex: kNoOutputId, kDummyId; gets the output ids
+  const std::vector<int32_t>* glued;  // the glue table when there are hole fans (else null)
+  const std::vector<uint32_t>* run_starts;
+  std::vector<uint8_t>* state;    // per triangle: kHoleFan or kPending (hole fans only)
+  uint32_t triangles;
+};
+
+// 3a. Writes the output triangles (corners 1, 2, 0) at `written` (advanced past them), numbering
+// vertices by first appearance (output_vertex), and records for each new vertex the output ids of
+// the two other corners of its triangle that were numbered before it (`context`, kNoOutputId
+// where none): the vertex map candidates come from them. Returns the number of output vertices,
+// at most the number of resolved vertices (each is numbered once), which `context` has room for.
+// No decoding here: the entries are decoded afterwards in one tight loop (decode_map_entries),
+// where the decoder state stays in registers and no traversal work sits between decisions.
+uint32_t number_output(const MapInput& in, uint32_t*& written, uint32_t* context) {
+  using namespace connectivity;
+  const uint32_t* const corner_vertex = in.corner_vertex;
+  uint32_t* const output_vertex = in.output_vertex;
+  uint32_t mapped = 0;
+  uint32_t* out = written;
+  // Vertex v of a triangle whose other corners, in output order, are on a and b.
+  auto number = [&](uint32_t v, uint32_t a, uint32_t b) __attribute__((always_inline)) {
+    if (output_vertex[v] != kNoOutputId) return;
+    context[2 * size_t(mapped)] = output_vertex[a];
+    context[2 * size_t(mapped) + 1] = output_vertex[b];
+    output_vertex[v] = mapped++;
+  };
+  auto write_triangle = [&](uint32_t t) __attribute__((always_inline)) {
+    const uint32_t v0 = corner_vertex[size_t(t) * 3], v1 = corner_vertex[size_t(t) * 3 + 1],
+                   v2 = corner_vertex[size_t(t) * 3 + 2];
+    // Most triangles bring no new vertex, the others one (the tip of a C).
+    if (output_vertex[v0] == kNoOutputId || output_vertex[v1] == kNoOutputId || output_vertex[v2] == kNoOutputId) {
+      number(v1, v2, v0);
+      number(v2, v1, v0);
+      number(v0, v1, v2);
+    }
+    out[0] = output_vertex[v1];
+    out[1] = output_vertex[v2];
+    out[2] = output_vertex[v0];
+    out += 3;
+  };
+  if (in.glued) {
+    output_order(*in.glued, *in.run_starts, *in.state, write_triangle);
+  } else {
+    for (uint32_t t = 0; t < in.triangles; ++t) write_triangle(t);
+  }
+  written = out;
+  return mapped;
+}
+
+// 3b. The vertex map entries of the `count` output vertices (input_of), from their candidate
+// contexts (number_output). `seen` marks the input vertices used. Returns the index of the first
+// invalid entry, or `count`. The decoder is copied into a local whose address never leaves this
+// function, so that its state stays in registers (the map holds most of the stream's decisions).
+[[gnu::noinline]] uint32_t decode_map_entries(entropy::RangeDecoder& shared_decoder, StreamModels& models,
+                                              const uint32_t* context, uint32_t count, uint32_t input_vertices,
+                                              uint32_t cuts, uint8_t* const seen, uint32_t* const input_of,
+                                              uint32_t& cuts_seen) {
+  using namespace connectivity;
+  entropy::RangeDecoder decoder = shared_decoder;
+  const int input_bits = index_bits(input_vertices);
+  int64_t previous = -1;
+  uint32_t i = 0;
+  for (; i < count; ++i) {
+    if (cuts != 0 && decoder.decode_bit(models.vertex_cut)) {
+      const uint32_t index = decoder.decode_direct_bits(input_bits);
+      if (index >= input_vertices || !seen[index] || ++cuts_seen > cuts) break;
+      input_of[i] = index;
+      continue;
+    }
+    // Contexts name vertices numbered earlier (< i), whose entries are decoded already.
+    uint32_t known[2];
+    uint32_t known_count = 0;
+    const uint32_t a = context[2 * size_t(i)], b = context[2 * size_t(i) + 1];
+    if (a != kNoOutputId) known[known_count++] = input_of[a];
+    if (b != kNoOutputId) known[known_count++] = input_of[b];
+    const MapCandidates candidates = map_candidates(previous, known, known_count, seen, input_vertices);
+    int64_t index;
+    if (candidates.count > 0 && decoder.decode_bit(models.vertex_hit[candidates.count])) {
+      uint32_t which = 0;
+      if (candidates.count > 1 && !decoder.decode_bit(models.vertex_which[0])) {
+        which = candidates.count == 2 || decoder.decode_bit(models.vertex_which[1]) ? 1 : 2;
+      }
+      index = candidates.value[which];
+    } else {
+      index = previous + 1 + models.vertex_step.decode(decoder);
+    }
+    if (index < 0 || index >= int64_t(input_vertices) || seen[size_t(index)]) break;
+    seen[size_t(index)] = 1;
+    previous = index;
+    input_of[i] = uint32_t(index);
+  }
+  shared_decoder = decoder;
+  return i;
+}
 
 }  // namespace
 
@@ -210,69 +310,25 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     }
   }
 
-  // Output triangles (corners 1, 2, 0), vertices numbered by first appearance as they are written,
-  // and the vertex map entry of each new vertex decoded as it appears.
+  // 3. The output triangles and the vertex map.
   const uint32_t cuts = models.cut_count.decode(decoder);
   if (decoder.failed() || cuts > vertex_count) return corrupt("bad count of cut vertex copies");
   DecodedConnectivity out;
   out.input_vertex_count = input_vertices;
   out.triangles.resize((size_t(real_triangles) + degenerates) * 3);
-  out.input_vertex.reserve(vertex_count);
   std::vector<uint8_t> input_seen(input_vertices, 0);
   const int input_bits = index_bits(input_vertices);
-  int64_t previous = -1;
-  uint32_t cuts_seen = 0;
-  bool map_ok = true;
-  // The input vertex of a new vertex whose triangle has the input vertices `known` numbered.
-  auto decode_entry = [&](const uint32_t* known, uint32_t known_count) -> uint32_t {
-    if (cuts != 0 && decoder.decode_bit(models.vertex_cut)) {
-      const uint32_t index = decoder.decode_direct_bits(input_bits);
-      if (index >= input_vertices || !input_seen[index] || ++cuts_seen > cuts) map_ok = false;
-      return index < input_vertices ? index : 0;
-    }
-    const MapCandidates candidates = map_candidates(previous, known, known_count, input_seen.data(), input_vertices);
-    int64_t index;
-    if (candidates.count > 0 && decoder.decode_bit(models.vertex_hit[candidates.count])) {
-      uint32_t which = 0;
-      if (candidates.count > 1 && !decoder.decode_bit(models.vertex_which[0])) {
-        which = candidates.count == 2 || decoder.decode_bit(models.vertex_which[1]) ? 1 : 2;
-      }
-      index = candidates.value[which];
-    } else {
-      index = previous + 1 + models.vertex_step.decode(decoder);
-    }
-    if (index < 0 || index >= int64_t(input_vertices) || input_seen[size_t(index)]) {
-      map_ok = false;
-      return 0;
-    }
-    input_seen[size_t(index)] = 1;
-    previous = index;
-    return uint32_t(index);
-  };
+  const MapInput map{corner_vertex.data(), output_vertex.data(), has_hole_fans ? &opposite : nullptr,
+                     &builder.run_starts(), &state, triangles};
   uint32_t* written = out.triangles.data();
-  auto write_triangle = [&](uint32_t t) {
-    const uint32_t* v = &corner_vertex[size_t(t) * 3];
-    for (uint32_t k : {1u, 2u, 0u}) {
-      uint32_t& id = output_vertex[v[k]];
-      if (id == kNoOutputId) {
-        uint32_t known[2];
-        uint32_t known_count = 0;
-        for (uint32_t j : {1u, 2u, 0u}) {
-          const uint32_t other = output_vertex[v[j]];
-          if (j != k && other != kNoOutputId) known[known_count++] = out.input_vertex[other];
-        }
-        id = uint32_t(out.input_vertex.size());
-        out.input_vertex.push_back(decode_entry(known, known_count));
-      }
-      *written++ = id;
-    }
-  };
-  if (has_hole_fans) {
-    output_order(opposite, builder.run_starts(), state, write_triangle);
-  } else {
-    for (uint32_t t = 0; t < triangles && map_ok; ++t) write_triangle(t);
-  }
-  if (!map_ok) return corrupt("vertex map entry " + std::to_string(out.input_vertex.size() - 1) + " is invalid");
+  // Uninitialised: number_output writes the entries that decode_map_entries reads.
+  const std::unique_ptr<uint32_t[]> context(new uint32_t[2 * size_t(vertex_count)]);
+  const uint32_t mapped = number_output(map, written, context.get());
+  out.input_vertex.resize(mapped);
+  uint32_t cuts_seen = 0;
+  const uint32_t decoded = decode_map_entries(decoder, models, context.get(), mapped, input_vertices, cuts,
+                                              input_seen.data(), out.input_vertex.data(), cuts_seen);
+  if (decoded < mapped) return corrupt("vertex map entry " + std::to_string(decoded) + " is invalid");
   if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
   if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
   const uint32_t output_vertices = uint32_t(out.input_vertex.size());

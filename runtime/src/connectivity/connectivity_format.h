@@ -132,8 +132,8 @@ class ResidualModel {
     if (below > modelled) encoder.encode_direct_bits(magnitude & ((1u << (below - modelled)) - 1u), below - modelled);
   }
 
-  // Always in [-(2^31 - 1), 2^31 - 1].
-  int32_t decode(entropy::RangeDecoder& decoder) {
+  // Always in [-(2^31 - 1), 2^31 - 1]. Inlined so that a caller's local decoder stays in registers.
+  [[gnu::always_inline]] int32_t decode(entropy::RangeDecoder& decoder) {
     int magnitude_class = int(low_class_.decode(decoder));
     if (magnitude_class == kEscape) {
       magnitude_class += int(mid_class_.decode(decoder));

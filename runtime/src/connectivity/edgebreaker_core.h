@@ -314,13 +314,15 @@ class TraversalBuilder {
 // the others on entry (it is scratch afterwards); `emit(t)` is called for each triangle out, in
 // order. Needs a complete table (TraversalBuilder::glue_table).
 enum OutputState : uint8_t { kPending = 0, kWaiting = 1, kOut = 2, kHoleFan = 3 };
+// Inlined (with `emit`) so that a caller's local state, such as a decoder, can stay in registers.
 template <class Emit>
-void output_order(const std::vector<int32_t>& glued, const std::vector<uint32_t>& run_starts,
-                  std::vector<uint8_t>& state, Emit&& emit) {
+[[gnu::always_inline]] inline void output_order(const std::vector<int32_t>& glued,
+                                                const std::vector<uint32_t>& run_starts, std::vector<uint8_t>& state,
+                                                Emit&& emit) {
   const uint32_t triangles = uint32_t(state.size());
   std::vector<uint32_t> release;
   uint32_t waiting = 0;  // triangles in kWaiting: while none, nothing is released
-  auto put_out = [&](uint32_t t) {
+  auto put_out = [&](uint32_t t) __attribute__((always_inline)) {
     state[t] = kOut;
     emit(t);
     if (waiting == 0) return;
