@@ -116,7 +116,8 @@ struct MapInput {
 // vertices by first appearance (output_vertex), and records for each new vertex the output ids of
 // the two other corners of its triangle that were numbered before it (`context`, kNoOutputId
 // where none): the vertex map candidates come from them. Returns the number of output vertices,
-// at most the number of resolved vertices (each is numbered once), which `context` has room for.
+// at most the number of resolved vertices (each is numbered once); `context` has room for one
+// pair more than that.
 // No decoding here: the entries are decoded afterwards in one tight loop (decode_map_entries),
 // where the decoder state stays in registers and no traversal work sits between decisions.
 uint32_t number_output(const MapInput& in, uint32_t*& written, uint32_t* context) {
@@ -125,22 +126,23 @@ uint32_t number_output(const MapInput& in, uint32_t*& written, uint32_t* context
   uint32_t* const output_vertex = in.output_vertex;
   uint32_t mapped = 0;
   uint32_t* out = written;
-  // Vertex v of a triangle whose other corners, in output order, are on a and b.
+  // Vertex v of a triangle whose other corners, in output order, are on a and b. Branch-free
+  // (whether a corner brings a new vertex is about as unpredictable as the CLERS symbols): the
+  // context slot `mapped` is written every time and kept only when v is new (one spare slot).
   auto number = [&](uint32_t v, uint32_t a, uint32_t b) __attribute__((always_inline)) {
-    if (output_vertex[v] != kNoOutputId) return;
+    const uint32_t id = output_vertex[v];
+    const uint32_t fresh = id == kNoOutputId ? 1u : 0u;
     context[2 * size_t(mapped)] = output_vertex[a];
     context[2 * size_t(mapped) + 1] = output_vertex[b];
-    output_vertex[v] = mapped++;
+    output_vertex[v] = fresh ? mapped : id;
+    mapped += fresh;
   };
   auto write_triangle = [&](uint32_t t) __attribute__((always_inline)) {
     const uint32_t v0 = corner_vertex[size_t(t) * 3], v1 = corner_vertex[size_t(t) * 3 + 1],
                    v2 = corner_vertex[size_t(t) * 3 + 2];
-    // Most triangles bring no new vertex, the others one (the tip of a C).
-    if (output_vertex[v0] == kNoOutputId || output_vertex[v1] == kNoOutputId || output_vertex[v2] == kNoOutputId) {
-      number(v1, v2, v0);
-      number(v2, v1, v0);
-      number(v0, v1, v2);
-    }
+    number(v1, v2, v0);
+    number(v2, v1, v0);
+    number(v0, v1, v2);
     out[0] = output_vertex[v1];
     out[1] = output_vertex[v2];
     out[2] = output_vertex[v0];
@@ -265,9 +267,11 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   if (decoder.failed()) return corrupt("stream ends in its flags");
 
   // 1. The traversal.
-  // Room up front for the triangles of streams down to 1/8 bit per triangle (more only as they
-  // are decoded): allocation stays proportional to the bytes for streams that fail early.
-  TraversalBuilder builder(triangles, uint32_t(std::min<uint64_t>(triangles, 64 * uint64_t(payload.size()) + 1024)));
+  // Room up front for the triangles of streams down to 1/16 bit per triangle (more only as they
+  // are decoded): allocation stays proportional to the bytes for streams that fail early, and
+  // regular meshes (the UV sphere takes 1/12 bit) do not pay for moving the tables while they
+  // grow (on every decode glibc then hands the heap back to the system and faults it in again).
+  TraversalBuilder builder(triangles, uint32_t(std::min<uint64_t>(triangles, 128 * uint64_t(payload.size()) + 1024)));
   while (builder.triangle_count() < triangles) {
     if (!builder.run(source) || decoder.failed()) return corrupt("traversal needs more triangles than declared");
   }
@@ -304,7 +308,8 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     state.resize(triangles);
     for (uint32_t t = 0; t < triangles; ++t) {
       const uint32_t* v = &corner_vertex[size_t(t) * 3];
-      const bool fan = output_vertex[v[0]] == kDummyId || output_vertex[v[1]] == kDummyId || output_vertex[v[2]] == kDummyId;
+      const bool fan = (output_vertex[v[0]] == kDummyId) | (output_vertex[v[1]] == kDummyId) |
+                       (output_vertex[v[2]] == kDummyId);
       state[t] = fan ? kHoleFan : kPending;
       real_triangles -= fan ? 1u : 0u;
     }
@@ -322,7 +327,7 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
                      &builder.run_starts(), &state, triangles};
   uint32_t* written = out.triangles.data();
   // Uninitialised: number_output writes the entries that decode_map_entries reads.
-  const std::unique_ptr<uint32_t[]> context(new uint32_t[2 * size_t(vertex_count)]);
+  const std::unique_ptr<uint32_t[]> context(new uint32_t[2 * (size_t(vertex_count) + 1)]);
   const uint32_t mapped = number_output(map, written, context.get());
   out.input_vertex.resize(mapped);
   uint32_t cuts_seen = 0;
@@ -332,6 +337,8 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
   if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
   const uint32_t output_vertices = uint32_t(out.input_vertex.size());
+  // Input vertices marked in input_seen: each first copy marked one (cut copies name marked ones).
+  uint32_t seen_count = mapped - cuts_seen;
 
   // 4. Degenerate triangles, over the first decoded copy of each input vertex.
   std::vector<uint32_t> decoded_of_input;
@@ -340,6 +347,7 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     for (uint32_t d = output_vertices; d-- > 0;) decoded_of_input[out.input_vertex[d]] = d;
   }
   auto decoded_of = [&](uint32_t input) {
+    seen_count += input_seen[input] ? 0u : 1u;
     input_seen[input] = 1;
     if (decoded_of_input[input] == kUnset) {
       decoded_of_input[input] = uint32_t(out.input_vertex.size());
@@ -361,8 +369,7 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   }
 
   // 5. Isolated vertices: one bit each, then in increasing order at the end of the map.
-  uint32_t isolated = 0;
-  for (uint32_t i = 0; i < input_vertices; ++i) isolated += input_seen[i] ? 0u : 1u;
+  const uint32_t isolated = input_vertices - seen_count;
   for (uint32_t left = isolated; left > 0;) {
     const int chunk = int(std::min<uint32_t>(left, 32));
     if (decoder.decode_direct_bits(chunk) != uint32_t((uint64_t(1) << chunk) - 1) || decoder.failed()) {

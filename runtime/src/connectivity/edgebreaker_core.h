@@ -226,15 +226,10 @@ class TraversalBuilder {
     allocated_ = uint32_t(std::min<uint64_t>(std::max<uint64_t>(triangles, 1), capacity_ > 0 ? capacity_ : 1));
     opposite_.resize(size_t(allocated_) * 3, kFreePassive);
     corner_vertex_.resize(size_t(allocated_) * 3);
-    if (links_allocated_ < allocated_) {
-      // Uninitialised (every corner is linked when its triangle is made, so the memory is touched
-      // only as triangles are built), with room for up to 4 times more so that a stream that
-      // outgrows the first guess seldom has them moved.
-      links_allocated_ = uint32_t(std::min<uint64_t>(4 * uint64_t(allocated_), std::max(capacity_, allocated_)));
-      std::unique_ptr<Link[]> links(new Link[size_t(links_allocated_) * 3]);
-      if (links_) std::copy(links_.get(), links_.get() + size_t(triangle_count_) * 3, links.get());
-      links_ = std::move(links);
-    }
+    // Uninitialised (every corner is linked when its triangle is made): only the links in use move.
+    std::unique_ptr<Link[]> links(new Link[size_t(allocated_) * 3]);
+    if (links_) std::copy(links_.get(), links_.get() + size_t(triangle_count_) * 3, links.get());
+    links_ = std::move(links);
     parent_.reserve(size_t(allocated_) + 16);
   }
 
@@ -287,8 +282,7 @@ class TraversalBuilder {
   }
 
   uint32_t capacity_ = 0;
-  uint32_t allocated_ = 0;        // triangles the tables have room for
-  uint32_t links_allocated_ = 0;  // triangles links_ has room for
+  uint32_t allocated_ = 0;  // triangles the tables have room for
   uint32_t triangle_count_ = 0;
   uint32_t glued_pairs_ = 0;
   std::vector<int32_t> opposite_;
