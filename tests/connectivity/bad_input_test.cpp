@@ -146,7 +146,7 @@ TEST(ConnectivityBadInput, HeaderReadsTheDeclaredCounts) {
   bad[0] ^= 1;
   EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::corrupt);
   bad = *encoded;
-  for (uint8_t version : {uint8_t(1), uint8_t(2), uint8_t(4)}) {  // 2: the previous vertex map coding
+  for (uint8_t version : {uint8_t(2), uint8_t(3), uint8_t(5)}) {  // 2, 3: earlier vertex map coding, coder rates
     bad[3] = version;
     EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::unsupported);
     EXPECT_EQ(decode_connectivity(bad).error().code, ErrorCode::unsupported);

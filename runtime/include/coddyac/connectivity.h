@@ -59,7 +59,7 @@ Result<ConnectivityHeader> read_connectivity_header(std::span<const uint8_t> byt
 // Safe for untrusted input: never reads outside `bytes`, checks every count against the bytes
 // present and the limits before allocating, and returns an error (never crashes) on bad data.
 // Allocation is bounded by the payload: every vertex is in a triangle or costs at least one bit
-// (isolated vertices), and every triangle costs at least one adaptive decision (> 1/8000 byte).
+// (isolated vertices), and every triangle costs at least one adaptive decision (> 1/7,600 byte).
 // Thread safety: reentrant, no shared state.
 Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes,
                                                 const ConnectivityLimits& limits = {});

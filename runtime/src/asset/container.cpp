@@ -41,7 +41,7 @@ Result<ContainerView> parse_container(std::span<const uint8_t> bytes, bool verif
   uint64_t toc_offset = header.u64();
   uint64_t file_size = header.u64();
   uint32_t toc_checksum = header.u32();
-  header.u32();  // flags: none defined in version 1
+  header.u32();  // flags: none defined yet
   header.bytes(12);
   uint32_t header_checksum = header.u32();
 
@@ -53,7 +53,7 @@ Result<ContainerView> parse_container(std::span<const uint8_t> bytes, bool verif
                                                   " (this reader supports version " + std::to_string(kVersion) + ")");
   }
   if (header_size != kHeaderSize || alignment != kChunkAlignment) {
-    return make_error(ErrorCode::corrupt, "header size or alignment is not what version 1 defines");
+    return make_error(ErrorCode::corrupt, "header size or alignment is not what this version defines");
   }
   if (file_size != bytes.size()) {
     return make_error(file_size > bytes.size() ? ErrorCode::truncated : ErrorCode::corrupt,

@@ -1,9 +1,9 @@
 // Connectivity decoder: Edgebreaker (CLERS) bitstream to triangles in traversal order.
 //
-// Stream layout (version 3; version 2 had a two-tree residual class, see ResidualModel)
+// Stream layout (version 4; 3 had the range coder's earlier adaptation rates, 2 a two-tree residual class)
 // -------------------------------------------------------------------------------------
 //   bytes 0..2   magic "EBK"
-//   byte  3      version (3)
+//   byte  3      version (4)
 //   bytes 4..7   input vertex count n            (little-endian u32)
 //   bytes 8..11  traversal triangle count T      (real triangles + hole fan triangles)
 //   bytes 12..15 degenerate triangle count D     (triangles with a repeated index, kept aside)

@@ -12,13 +12,13 @@
 namespace coddyac::connectivity {
 
 constexpr uint8_t kMagic[3] = {'E', 'B', 'K'};
-constexpr uint8_t kVersion = 3;
+constexpr uint8_t kVersion = 4;  // 4: the coder's adaptation rates 1/8 and 1/64
 constexpr size_t kHeaderSize = 16;
 
-// Every triangle costs at least one adaptive binary decision, which costs at least
-// -log2(1 - 48/65536) > 1/1000 bits; a stream of n payload bytes therefore holds fewer than
-// (n + 8) * 8000 triangles. Checked before allocating.
-constexpr uint64_t kMaxTrianglesPerByte = 8000;
+// Every triangle costs at least one adaptive binary decision, and a byte of payload holds at
+// most entropy::kMaxDecisionsPerByte of them: a stream of n payload bytes therefore holds fewer
+// than (n + 8) * kMaxTrianglesPerByte triangles. Checked before allocating.
+constexpr uint64_t kMaxTrianglesPerByte = entropy::kMaxDecisionsPerByte;
 // Every input vertex is in a triangle (three per triangle at most) or isolated, and each isolated
 // vertex costs one direct bit: the vertex count is bounded by the bytes present too.
 constexpr uint64_t kMaxIsolatedPerByte = 8;

@@ -25,32 +25,43 @@ class BitModel {
   static constexpr int kPrecisionBits = 16;
 
   // The estimates never leave [kFastFloor, 2^16 - kFastFloor] and [kSlowFloor, 2^16 -
-  // kSlowFloor] (an update moves by at least 1 until the shifted distance to the bound is 0), so
-  // the average stays within [kMinProbability, 2^16 - kMinProbability] without clamping.
+  // kSlowFloor] (see update_masked), so the average stays within [kMinProbability, 2^16 -
+  // kMinProbability] without clamping.
   uint32_t probability_of_zero() const { return (fast_ + slow_) >> 1; }
 
   [[gnu::always_inline]] void update(int bit) { update_masked(0u - uint32_t(bit)); }
   // `mask` is all ones for a 1 bit, zero for a 0 bit. Branch-free (a branch on the bit would
   // mispredict as often as the bit is unpredictable; GCC turns ternaries into branches here).
-  // Each estimate moves by (target - p) >> shift, arithmetic: target 2^16 after a 0 is
-  // p + floor((2^16 - p) / 2^shift); target 2^shift - 1 after a 1 is exactly p - floor(p / 2^shift).
+  // Each estimate moves by (target - p) >> shift, arithmetic. After 1 bits it comes down to its
+  // target exactly (steps of at least 1 until it is there), so the floor is the target; after 0
+  // bits it stops 2^shift - 1 short of its target (the shifted distance is then 0), so that target
+  // sits 2^shift - 1 above the ceiling.
   [[gnu::always_inline]] void update_masked(uint32_t mask) {
-    constexpr uint32_t kOne = 1u << kPrecisionBits;
-    const uint32_t fast_target = kOne + (mask & (kFastFloor - kOne));
-    const uint32_t slow_target = kOne + (mask & (kSlowFloor - kOne));
+    const uint32_t fast_target = kFastTargetZero + (mask & (kFastFloor - kFastTargetZero));
+    const uint32_t slow_target = kSlowTargetZero + (mask & (kSlowFloor - kSlowTargetZero));
     fast_ = uint32_t(int32_t(fast_) + (int32_t(fast_target - fast_) >> kFastShift));
     slow_ = uint32_t(int32_t(slow_) + (int32_t(slow_target - slow_) >> kSlowShift));
   }
 
  private:
-  static constexpr int kFastShift = 4;
-  static constexpr int kSlowShift = 7;
-  static constexpr uint32_t kFastFloor = (1u << kFastShift) - 1;  // 15
-  static constexpr uint32_t kSlowFloor = (1u << kSlowShift) - 1;  // 127
+  // Adaptation rates 1/8 and 1/64, measured on every Coddyac stream against 1/16 and 1/128 (the
+  // LZMA-like pair it had first) and other pairs from 1/4 to 1/256: 1 to 1.2 % smaller geometry,
+  // 2 to 3 % smaller Edgebreaker strings. A count-driven warm-up of the rates gained another 0.5 %
+  // but cost a tenth of the decoding speed.
+  static constexpr int kFastShift = 3;
+  static constexpr int kSlowShift = 6;
+  // The fast estimate's floor is its natural one (p - floor(p / 8) after a 1); the slow one's is
+  // raised so that the average never goes below 48 / 2^16, the floor every count bound in the
+  // decoders is derived from (entropy::max_decisions_in).
+  static constexpr uint32_t kFastFloor = (1u << kFastShift) - 1;  // 7
+  static constexpr uint32_t kSlowFloor = 89;
+  static constexpr uint32_t kFastTargetZero = (1u << kPrecisionBits) - kFastFloor + (1u << kFastShift) - 1;
+  static constexpr uint32_t kSlowTargetZero = (1u << kPrecisionBits) - kSlowFloor + (1u << kSlowShift) - 1;
 
  public:
   // The most skewed probability a model reaches (see probability_of_zero), for bounds on counts.
-  static constexpr uint32_t kMinProbability = (kFastFloor + kSlowFloor) / 2;  // 71
+  static constexpr uint32_t kMinProbability = (kFastFloor + kSlowFloor) / 2;  // 48
+  static_assert(kMinProbability >= 48, "the decoders' count bounds assume a floor of 48");
 
  private:
   uint32_t fast_ = 1u << (kPrecisionBits - 1);
@@ -58,9 +69,10 @@ class BitModel {
 };
 
 // An upper bound on the binary decisions that `bytes` of coded data can hold. The cheapest decision
-// costs -log2(1 - 71/65536) ~= 0.00156 bits (BitModel::kMinProbability), so a byte holds fewer
-// than 5,200 of them (the bound keeps the margin of an earlier, looser floor of 48). Decoders compare declared counts against this before they
-// allocate: a count that passes is at most a few thousand times the input size.
+// costs -log2(1 - 48/65536) ~= 0.00106 bits (BitModel::kMinProbability), so a byte holds fewer
+// than 7,600 of them. Decoders compare declared counts against this before they allocate: a count
+// that passes is at most a few thousand times the input size.
+inline constexpr uint64_t kMaxDecisionsPerByte = 7600;
 constexpr uint64_t max_decisions_in(size_t bytes) { return (uint64_t(bytes) + 8) * 8192; }
 
 class RangeEncoder {

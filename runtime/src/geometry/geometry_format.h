@@ -2,7 +2,7 @@
 //
 // Layout (little endian):
 //   0  'C' 'D' 'Y' 'G'            magic
-//   4  u8 version (4), u8 stream count S (1..kMaxStreams), 2 bytes 0
+//   4  u8 version (5), u8 stream count S (1..kMaxStreams), 2 bytes 0
 //   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
 //  12  u32 frame_count F           (>= 1)
 //  16  u32 basis_count K           (<= min(V, 3F))
@@ -33,7 +33,7 @@
 namespace coddyac::geometry {
 
 inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
-inline constexpr uint8_t kVersion = 4;
+inline constexpr uint8_t kVersion = 5;  // 5: the coder's adaptation rates 1/8 and 1/64
 inline constexpr size_t kFixedHeaderBytes = 28;
 inline constexpr uint32_t kMaxStreams = 4;
 inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams) {
@@ -54,10 +54,10 @@ struct StreamLayout {
 // Quantized values stay within +-2^28. Coefficient predictions (at most three terms) stay within
 // +-3 * 2^28, temporal ones are clamped to +-2^28: residuals stay below 2^30 in magnitude.
 inline constexpr int32_t kMaxQuantized = 1 << 28;
-// A binary decision costs at least ~0.00106 bits (the models never go beyond probability
-// 1 - 48/65536): at most ~7570 decisions per byte of payload. Every value takes at least 1. The decoder refuses counts the
-// payload cannot hold before allocating anything for them.
-inline constexpr uint64_t kMaxDecisionsPerByte = 7600;
+// Every value takes at least one binary decision, and a byte of payload holds at most
+// entropy::kMaxDecisionsPerByte of them: the decoder refuses counts the payload cannot hold
+// before allocating anything for them.
+inline constexpr uint64_t kMaxDecisionsPerByte = entropy::kMaxDecisionsPerByte;
 
 
 // Temporal predictors of a trajectory-like vector (3F values, axes interleaved).
