@@ -12,6 +12,7 @@
 #include "geometry/geometry_test_meshes.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -64,6 +65,60 @@ int bucket(double m) {
   if (m < 20) return 4;
   return 5;
 }
+
+// Least-squares fit of the 3-vector e in r ~ G e over the first `rows` rows of G (K x 3, row
+// per coefficient); `ridge` keeps a degenerate fit finite.
+void fit_offset(const double* G, const int32_t* r, uint32_t rows, double ridge, double e[3]) {
+  double A[9] = {}, gr[3] = {};
+  for (uint32_t k = 0; k < rows; ++k)
+    for (int a = 0; a < 3; ++a) {
+      gr[a] += G[size_t(k) * 3 + a] * r[k];
+      for (int b = 0; b < 3; ++b) A[a * 3 + b] += G[size_t(k) * 3 + a] * G[size_t(k) * 3 + b];
+    }
+  for (int a = 0; a < 3; ++a) A[a * 3 + a] += ridge;
+  const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+  const double inv[9] = {(A[4] * A[8] - A[5] * A[7]) / det, (A[2] * A[7] - A[1] * A[8]) / det, (A[1] * A[5] - A[2] * A[4]) / det,
+                         (A[5] * A[6] - A[3] * A[8]) / det, (A[0] * A[8] - A[2] * A[6]) / det, (A[2] * A[3] - A[0] * A[5]) / det,
+                         (A[3] * A[7] - A[4] * A[6]) / det, (A[1] * A[6] - A[0] * A[7]) / det, (A[0] * A[4] - A[1] * A[3]) / det};
+  for (int a = 0; a < 3; ++a) e[a] = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
+}
+
+// Ideal costs of a second stage that predicts a parallelogram row's residuals by G e: the
+// residuals before and after, and the offsets when they are sent.
+struct OffsetStage {
+  std::vector<CountModel> before, after, offset = std::vector<CountModel>(3);
+  std::vector<int32_t> sent;  // V x 3: the quantized offsets of the rows coded so far
+  double bits_before = 0, bits_after = 0, bits_offset = 0;
+  OffsetStage(uint32_t K, uint32_t V) : before(K), after(K), sent(size_t(V) * 3, 0) {}
+
+  // Quantizes e with step `es`, predicted by the mean of the refs' offsets; returns what the
+  // decoder would have (in coefficient steps).
+  std::array<double, 3> send_offset(const geometry::VertexPrediction& entry, const double e[3], double es) {
+    std::array<double, 3> decoded;
+    for (int a = 0; a < 3; ++a) {
+      const int32_t q = int32_t(std::lround(e[a] / es));
+      double prediction = 0;
+      for (int i = 0; i < 3; ++i) prediction += sent[size_t(entry.ref[i]) * 3 + a];
+      bits_offset += offset[size_t(a)].cost(q - int32_t(std::lround(prediction / 3.0)));
+      sent[size_t(entry.row) * 3 + a] = q;
+      decoded[size_t(a)] = double(q) * es;
+    }
+    return decoded;
+  }
+  // The row's residuals r (K) against r - G e from coefficient `first` on.
+  void add_row(const int32_t* r, const double* G, const std::array<double, 3>& e, uint32_t first = 0) {
+    for (size_t k = 0; k < before.size(); ++k) {
+      const double g = k < first ? 0.0 : G[k * 3] * e[0] + G[k * 3 + 1] * e[1] + G[k * 3 + 2] * e[2];
+      bits_before += before[k].cost(r[k]);
+      bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
+    }
+  }
+  void print(const char* name, double es) const {
+    std::printf("  %s (step %.1f): parallelogram rows %.0f bits -> %.0f + offsets %.0f = %.0f (%.1f %%)\n", name, es,
+                bits_before, bits_after, bits_offset, bits_after + bits_offset,
+                100.0 * (bits_after + bits_offset - bits_before) / bits_before);
+  }
+};
 
 }  // namespace
 
@@ -235,67 +290,34 @@ int main(int argc, char** argv) {
   // over the frames (the rest shape's detail): r_k ~ G_k . e with G_k[a] the time sum of basis k's
   // axis a / sqrt(F). Send e (3 values, step s coefficient steps, predicted by the refs' e), then
   // the residuals r - G e. Ideal adaptive costs.
-  for (double es : {0.5, 1.0, 2.0, 4.0}) {
-    const uint32_t F = pca.frame_count;
+  const uint32_t F = pca.frame_count;
+  {
     std::vector<double> G(size_t(K) * 3, 0.0);
     for (uint32_t k = 0; k < K; ++k)
       for (uint32_t f = 0; f < F; ++f)
         for (int a = 0; a < 3; ++a) G[size_t(k) * 3 + a] += pca.directions(3 * f + a, k) / std::sqrt(double(F));
-    double A[9] = {};
-    for (uint32_t k = 0; k < K; ++k)
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) A[a * 3 + b] += G[size_t(k) * 3 + a] * G[size_t(k) * 3 + b];
-    // 3x3 inverse
-    double inv[9];
-    {
-      const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
-      inv[0] = (A[4] * A[8] - A[5] * A[7]) / det; inv[1] = (A[2] * A[7] - A[1] * A[8]) / det; inv[2] = (A[1] * A[5] - A[2] * A[4]) / det;
-      inv[3] = (A[5] * A[6] - A[3] * A[8]) / det; inv[4] = (A[0] * A[8] - A[2] * A[6]) / det; inv[5] = (A[2] * A[3] - A[0] * A[5]) / det;
-      inv[6] = (A[3] * A[7] - A[4] * A[6]) / det; inv[7] = (A[1] * A[6] - A[0] * A[7]) / det; inv[8] = (A[0] * A[4] - A[1] * A[3]) / det;
-    }
-    std::vector<CountModel> before(K), after(K), offset(6);
-    std::vector<int32_t> e_of(size_t(V) * 3, 0);
-    double bits_before = 0, bits_after = 0, bits_offset = 0;
-    for (const auto& e : plan->entries) {
-      if (e.kind != geometry::PredictorKind::parallelogram) continue;
-      const int32_t* r = &residual[size_t(e.row) * K];
-      double gr[3] = {};
-      for (uint32_t k = 0; k < K; ++k)
-        for (int a = 0; a < 3; ++a) gr[a] += G[size_t(k) * 3 + a] * r[k];
-      int32_t eq[3];
-      for (int a = 0; a < 3; ++a) {
-        const double ea = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
-        eq[a] = int32_t(std::lround(ea / es));
-        // predicted from the refs' offsets (mean)
-        double pred = 0;
-        for (int i = 0; i < 3; ++i) pred += e_of[size_t(e.ref[i]) * 3 + a];
-        bits_offset += offset[size_t(a)].cost(eq[a] - int32_t(std::lround(pred / 3.0)));
-        e_of[size_t(e.row) * 3 + a] = eq[a];
+    for (double es : {0.5, 1.0, 2.0, 4.0}) {
+      OffsetStage stage(K, V);
+      for (const auto& e : plan->entries) {
+        if (e.kind != geometry::PredictorKind::parallelogram) continue;
+        const int32_t* r = &residual[size_t(e.row) * K];
+        double fitted[3];
+        fit_offset(G.data(), r, K, 0.0, fitted);
+        stage.add_row(r, G.data(), stage.send_offset(e, fitted, es));
       }
-      for (uint32_t k = 0; k < K; ++k) {
-        const double g = (G[size_t(k) * 3] * eq[0] + G[size_t(k) * 3 + 1] * eq[1] + G[size_t(k) * 3 + 2] * eq[2]) * es;
-        bits_before += before[k].cost(r[k]);
-        bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
-      }
+      stage.print("static offset stage", es);
     }
-    std::printf("  static offset stage (step %.1f): parallelogram rows %.0f bits -> %.0f + offsets %.0f = %.0f (%.1f %%)\n", es,
-                bits_before, bits_after, bits_offset, bits_after + bits_offset,
-                100.0 * (bits_after + bits_offset - bits_before) / bits_before);
   }
 
   // Local-frame offset stage (nonlinear, needs the refs' trajectories): the parallelogram
   // residual is close to one offset fixed in the frame of the triangle ref0 ref1 ref2 as it moves.
   // e (3 values, local axes: edge, in-plane normal, triangle normal) per row, least squares, then
   // the residuals minus the projection of [R_f e]_f. Ideal adaptive costs, original positions.
+  // es < 0: no offsets sent; e fitted to the first -es residuals of the row (decoded before the
+  // others), predicting the rest.
   for (double es : {1.0, 2.0, 4.0, -3.0, -4.0, -6.0, -8.0}) {
-    // es < 0: no offsets sent; e fitted to the first -es residuals of the row (decoded before
-    // the others), predicting the rest.
-    const uint32_t F = pca.frame_count;
-    const double unit = D * pca.diagonal;
-    const uint32_t J = es < 0 ? uint32_t(-es) : 0;
-    std::vector<CountModel> before(K), after(K), offset(6);
-    std::vector<int32_t> e_of(size_t(V) * 3, 0);
-    double bits_before = 0, bits_after = 0, bits_offset = 0;
+    const uint32_t J = es < 0 ? std::min(uint32_t(-es), K) : 0;
+    OffsetStage stage(K, V);
     std::vector<double> Gv(size_t(K) * 3);
     for (const auto& e : plan->entries) {
       if (e.kind != geometry::PredictorKind::parallelogram) continue;
@@ -315,47 +337,15 @@ int main(int argc, char** argv) {
             Gv[size_t(k) * 3 + j] += (pca.directions(3 * f, k) * axes[j][0] + pca.directions(3 * f + 1, k) * axes[j][1] +
                                       pca.directions(3 * f + 2, k) * axes[j][2]) / std::sqrt(double(F));
       }
-      (void)unit;
-      double A[9] = {}, gr[3] = {};
-      for (uint32_t k = 0; k < (J ? std::min(J, K) : K); ++k)
-        for (int a = 0; a < 3; ++a) {
-          gr[a] += Gv[size_t(k) * 3 + a] * r[k];
-          for (int b = 0; b < 3; ++b) A[a * 3 + b] += Gv[size_t(k) * 3 + a] * Gv[size_t(k) * 3 + b];
-        }
-      for (int a = 0; a < 3; ++a) A[a * 3 + a] += 1e-9;
-      const double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
-      double inv[9];
-      inv[0] = (A[4] * A[8] - A[5] * A[7]) / det; inv[1] = (A[2] * A[7] - A[1] * A[8]) / det; inv[2] = (A[1] * A[5] - A[2] * A[4]) / det;
-      inv[3] = (A[5] * A[6] - A[3] * A[8]) / det; inv[4] = (A[0] * A[8] - A[2] * A[6]) / det; inv[5] = (A[2] * A[3] - A[0] * A[5]) / det;
-      inv[6] = (A[3] * A[7] - A[4] * A[6]) / det; inv[7] = (A[1] * A[6] - A[0] * A[7]) / det; inv[8] = (A[0] * A[4] - A[1] * A[3]) / det;
-      int32_t eq[3];
+      double fitted[3];
+      fit_offset(Gv.data(), r, J ? J : K, 1e-9, fitted);
       if (J) {
-        double ef[3];
-        for (int a = 0; a < 3; ++a) ef[a] = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
-        for (uint32_t k = 0; k < K; ++k) {
-          const double g = k < J ? 0.0 : Gv[size_t(k) * 3] * ef[0] + Gv[size_t(k) * 3 + 1] * ef[1] + Gv[size_t(k) * 3 + 2] * ef[2];
-          bits_before += before[k].cost(r[k]);
-          bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
-        }
-        continue;
-      }
-      for (int a = 0; a < 3; ++a) {
-        const double ea = inv[a * 3] * gr[0] + inv[a * 3 + 1] * gr[1] + inv[a * 3 + 2] * gr[2];
-        eq[a] = int32_t(std::lround(ea / es));
-        double pred = 0;
-        for (int i = 0; i < 3; ++i) pred += e_of[size_t(e.ref[i]) * 3 + a];
-        bits_offset += offset[size_t(a)].cost(eq[a] - int32_t(std::lround(pred / 3.0)));
-        e_of[size_t(e.row) * 3 + a] = eq[a];
-      }
-      for (uint32_t k = 0; k < K; ++k) {
-        const double g = (Gv[size_t(k) * 3] * eq[0] + Gv[size_t(k) * 3 + 1] * eq[1] + Gv[size_t(k) * 3 + 2] * eq[2]) * es;
-        bits_before += before[k].cost(r[k]);
-        bits_after += after[k].cost(r[k] - int32_t(std::lround(g)));
+        stage.add_row(r, Gv.data(), {fitted[0], fitted[1], fitted[2]}, J);
+      } else {
+        stage.add_row(r, Gv.data(), stage.send_offset(e, fitted, es));
       }
     }
-    std::printf("  local-frame offset stage (step %.1f): parallelogram rows %.0f bits -> %.0f + offsets %.0f = %.0f (%.1f %%)\n", es,
-                bits_before, bits_after, bits_offset, bits_after + bits_offset,
-                100.0 * (bits_after + bits_offset - bits_before) / bits_before);
+    stage.print("local-frame offset stage", es);
   }
   const double vf = double(V) * seq->frame_count;
   std::printf("  coefficient bits (ideal adaptive): current %.0f (%.3f bpfv), best w per k %.0f (%.3f), + nbr ctx %.0f (%.3f), + k-1 ctx %.0f (%.3f)\n",
