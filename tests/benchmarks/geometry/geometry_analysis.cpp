@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,23 +23,6 @@ using namespace coddyac;
 using namespace coddyac::cooker::geometry_detail;
 
 namespace {
-
-struct Sequence {
-  uint32_t vertex_count = 0, frame_count = 0;
-  std::vector<uint32_t> triangles;
-  std::vector<float> positions;
-};
-
-std::optional<Sequence> load(const std::string& folder, const std::string& name) {
-  auto animation = bench::load_shared_sequence(folder, name);
-  if (!animation) return std::nullopt;
-  Sequence seq;
-  seq.vertex_count = animation->vertex_count;
-  seq.frame_count = animation->total_frames();
-  seq.triangles = std::move(animation->triangles);
-  seq.positions = std::move(animation->positions);
-  return seq;
-}
 
 // Idealised adaptive model: counts over [-kRange, kRange] plus escape (Elias-gamma cost).
 struct CountModel {
@@ -126,11 +108,11 @@ int main(int argc, char** argv) {
   std::string name = argc > 1 ? argv[1] : "horse-gallop";
   double target = argc > 2 ? std::atof(argv[2]) : 0.2;
   std::string folder = name == "chickenCrossing" ? "seq-chickenCrossing" : name == "pcow" ? "seq-pcow" : "seq-horse-gallop";
-  auto seq = load(folder, name);
+  auto seq = bench::load_shared_sequence(folder, name);
   if (!seq) return 1;
   auto enc = cooker::encode_connectivity(seq->triangles, seq->vertex_count);
   auto conn = decode_connectivity(*enc);
-  cooker::SegmentFrames frames{seq->vertex_count, seq->frame_count, seq->positions};
+  cooker::SegmentFrames frames{seq->vertex_count, seq->total_frames(), seq->positions};
   cooker::GeometryEncodeOptions options;
   options.threads = 2;
   auto result = cooker::encode_geometry_for_error(frames, *conn, target, options);
@@ -145,13 +127,13 @@ int main(int argc, char** argv) {
   std::fill(none.values.begin(), none.values.end(), 0);
   size_t only_basis = write_segment(pca, *basis, none, *plan).size();
   std::printf("  mean+basis (+zero coefficients) %zu bytes = %.3f bpfv\n", only_basis,
-              8.0 * double(only_basis) / (double(seq->vertex_count) * seq->frame_count));
+              8.0 * double(only_basis) / (double(seq->vertex_count) * seq->total_frames()));
 
   // Temporal vectors (mean, then basis k): ideal adaptive cost of the residuals of the chosen
   // fixed predictor against a least-squares linear predictor of order p over the same axis' earlier
   // frames (fitted on the vector itself; its p coefficients would cost ~12 bits each).
   {
-    const size_t values = size_t(seq->frame_count) * 3;
+    const size_t values = size_t(seq->total_frames()) * 3;
     double fixed_total = 0, lpc_total[4] = {0, 0, 0, 0};
     const int orders[4] = {2, 4, 8, 16};
     for (uint32_t j = 0; j <= K; ++j) {
@@ -347,7 +329,7 @@ int main(int argc, char** argv) {
     }
     stage.print("local-frame offset stage", es);
   }
-  const double vf = double(V) * seq->frame_count;
+  const double vf = double(V) * seq->total_frames();
   std::printf("  coefficient bits (ideal adaptive): current %.0f (%.3f bpfv), best w per k %.0f (%.3f), + nbr ctx %.0f (%.3f), + k-1 ctx %.0f (%.3f)\n",
               total_current, total_current / vf, total_best_w, total_best_w / vf, total_ctx, total_ctx / vf, total_ctx2, total_ctx2 / vf);
   std::printf("  actual coefficient bytes %zu (%.3f bpfv)\n", result->bytes.size() - only_basis,
