@@ -10,14 +10,19 @@
 namespace coddyac::entropy {
 namespace {
 
+// The bits through one adaptive model.
+std::vector<uint8_t> encode_bits(const std::vector<int>& bits) {
+  RangeEncoder encoder;
+  BitModel model;
+  for (int bit : bits) encoder.encode_bit(model, bit);
+  return encoder.finish();
+}
+
 TEST(RangeCoder, BitsRoundTripExactlyWithSkewedAndUniformStatistics) {
   std::mt19937 rng(1234);
   std::vector<int> bits(200000);
   for (size_t i = 0; i < bits.size(); ++i) bits[i] = (rng() % 100) < (i < 100000 ? 3 : 50);
-  RangeEncoder encoder;
-  BitModel model;
-  for (int bit : bits) encoder.encode_bit(model, bit);
-  std::vector<uint8_t> bytes = encoder.finish();
+  const std::vector<uint8_t> bytes = encode_bits(bits);
 
   RangeDecoder decoder(bytes);
   BitModel decode_model;
@@ -153,10 +158,7 @@ TEST(RangeCoder, DecoderCopiedMidStreamContinuesIdentically) {
   std::mt19937 rng(5);
   std::vector<int> bits(20000);
   for (int& b : bits) b = (rng() % 7) == 0;
-  RangeEncoder encoder;
-  BitModel model;
-  for (int b : bits) encoder.encode_bit(model, b);
-  std::vector<uint8_t> bytes = encoder.finish();
+  const std::vector<uint8_t> bytes = encode_bits(bits);
   RangeDecoder original(bytes);
   BitModel decode_model;
   for (size_t i = 0; i < 10000; ++i) ASSERT_EQ(original.decode_bit(decode_model), bits[i]);
