@@ -73,6 +73,8 @@ class BitModel {
 // than 7,600 of them. Decoders compare declared counts against this before they allocate: a count
 // that passes is at most a few thousand times the input size.
 inline constexpr uint64_t kMaxDecisionsPerByte = 7600;
+static_assert(kMaxDecisionsPerByte * 0.00106 >= 8.0, "a byte must not hold more decisions than the bound says");
+// With a rounder margin (8192 per byte) for the tables that check against it.
 constexpr uint64_t max_decisions_in(size_t bytes) { return (uint64_t(bytes) + 8) * 8192; }
 
 class RangeEncoder {

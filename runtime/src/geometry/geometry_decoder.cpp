@@ -52,6 +52,21 @@ struct CoefficientStream {
   for (uint32_t i = 0; i < s.columns; ++i) s.sign_contexts[i] = uint8_t(geometry::sign_context(s.predictions[i], 0));
 }
 
+// A decoded value and its residual's magnitude (for the contexts); a value beyond the format's
+// range marks the stream corrupt.
+[[gnu::always_inline]] inline void store_value(entropy::RangeDecoder& decoder, int64_t prediction, int32_t residual,
+                                               int shift, geometry::RowActivity& own, int32_t& value_out,
+                                               uint8_t& magnitude_out) {
+  int64_t value = prediction + residual;
+  if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
+    decoder.mark_corrupt();
+    value = 0;
+  }
+  value_out = int32_t(value);
+  magnitude_out = geometry::context_magnitude(residual, shift);
+  own.add(magnitude_out);
+}
+
 // One value of a row: the residual from the stream's coder, the context from the row's earlier
 // residuals in this stream.
 [[gnu::always_inline]] inline void decode_value(entropy::RangeDecoder& decoder, CoefficientStream& s,
@@ -60,23 +75,16 @@ struct CoefficientStream {
                                                 uint32_t i) {
   const int context = own.context(s.sums[i], neighbours);
   const int32_t residual = geometry::decode_residual(decoder, models[i], context, s.shifts[i], s.sign_contexts[i]);
-  int64_t value = s.predictions[i] + residual;
-  if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
-    decoder.mark_corrupt();
-    value = 0;
-  }
-  row[i] = int32_t(value);
-  row_magnitude[i] = geometry::context_magnitude(residual, s.shifts[i]);
-  own.add(row_magnitude[i]);
+  store_value(decoder, s.predictions[i], residual, s.shifts[i], own, row[i], row_magnitude[i]);
 }
 
 // A parallelogram row of N parallelograms, each value's prediction, bend and contexts computed
 // just before its residual: they depend only on earlier rows, so the processor works them out
 // while the coder's decisions for the previous values are still in flight (computed as a batch
 // before the row, they would wait for the row before to finish). Same integers as
-// geometry::predict_weighted and prediction_bend (both linear in the parallelograms: with S_ab
-// the sum of ref0 + ref1 and S_c of ref2 over them, the bend is S_ab - 2 S_c and the weighted
-// sum 4 S_ab + w bend).
+// geometry::predict_weighted and prediction_bend, which are linear in the parallelograms: with
+// S_ab the sum of ref0 + ref1 and S_c of ref2 over them, the bend is S_ab - 2 S_c and the weighted
+// sum 4 S_ab + w bend.
 template <uint32_t N>
 [[gnu::always_inline]] inline void decode_parallelogram_row(entropy::RangeDecoder& decoder, CoefficientStream& s,
                                                             geometry::ResidualModel* models,
@@ -111,30 +119,13 @@ template <uint32_t N>
       cc += c[j][i];
     }
     const int64_t bend = ab - 2 * cc;
-    const int64_t sum = 4 * ab + int64_t(weights[i]) * bend;
-    int64_t prediction;
-    if constexpr (N == 1) {
-      prediction = (sum + 4) >> 3;
-    } else if constexpr (N == 2) {
-      prediction = (sum + 8) >> 4;
-    } else if constexpr (N == 4) {
-      prediction = (sum + 16) >> 5;
-    } else {
-      prediction = geometry::floor_divide(sum + 4 * int64_t(N), 8 * int64_t(N));
-    }
+    const int64_t prediction = geometry::average_weighted_parallelograms(4 * ab + int64_t(weights[i]) * bend, N);
     const int shift = shifts[i];
     const uint32_t activity = uint32_t(ma[i]) + mb[i] + mc[i] + geometry::bend_activity_of(entry, bend, shift);
     const int context = own.context(activity, 3);
     const int32_t residual = geometry::decode_residual(decoder, models[i], context, shift,
                                                        geometry::sign_context(prediction, bend));
-    int64_t value = prediction + residual;
-    if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
-      decoder.mark_corrupt();
-      value = 0;
-    }
-    row[i] = int32_t(value);
-    row_magnitude[i] = geometry::context_magnitude(residual, shift);
-    own.add(row_magnitude[i]);
+    store_value(decoder, prediction, residual, shift, own, row[i], row_magnitude[i]);
   }
 }
 

@@ -73,6 +73,16 @@ inline int64_t floor_divide(int64_t num, int64_t den) {
   int64_t q = num / den;
   return (num % den != 0 && num < 0) ? q - 1 : q;
 }
+// The weighted prediction from the sum over an entry's parallelograms of 4 (a + b) + w (a + b - 2 c):
+// their average, /8 per parallelogram, rounded.
+inline int64_t average_weighted_parallelograms(int64_t sum, uint32_t parallelograms) {
+  switch (parallelograms) {
+    case 1: return (sum + 4) >> 3;  // >> floors
+    case 2: return (sum + 8) >> 4;
+    case 4: return (sum + 16) >> 5;
+    default: return floor_divide(sum + 4 * int64_t(parallelograms), 8 * int64_t(parallelograms));
+  }
+}
 // `more_refs` is the plan's (entries with several parallelograms average them all, rounded).
 inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
                                 uint32_t stride, uint32_t weight) {
@@ -84,13 +94,9 @@ inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* m
     return 4 * ab + int64_t(weight) * (ab - 2 * at(c));
   };
   int64_t sum = one(entry.ref[0], entry.ref[1], entry.ref[2]);
-  if (entry.parallelograms == 1) return (sum + 4) >> 3;  // rounded; >> floors
   const uint32_t* m = more_refs + entry.more;
   for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += one(m[0], m[1], m[2]);
-  if (entry.parallelograms == 2) return (sum + 8) >> 4;
-  if (entry.parallelograms == 4) return (sum + 16) >> 5;
-  const int64_t den = 8 * int64_t(entry.parallelograms);
-  return floor_divide(sum + den / 2, den);
+  return average_weighted_parallelograms(sum, entry.parallelograms);
 }
 
 // The predictions of all K coefficients of one entry's row at once (predict_weighted for each k;
