@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <tuple>
 
 namespace coddyac {
@@ -136,7 +137,9 @@ TEST(GeometryCodec, FullRankWithTinyStepsReproducesTheInput) {
 struct CoefficientErrors {
   double first_half = 0, second_half = 0;
 };
-CoefficientErrors coefficient_errors(const Fixture& fx, const cooker::geometry_detail::TrajectoryPca& pca,
+// Worst error in steps of the decoded coefficients against the values the encoder quantized
+// (`exact_projections`, V x K in the PCA's units: its projections, or the refit's targets).
+CoefficientErrors coefficient_errors(const Fixture& fx, const Eigen::MatrixXd& exact_projections,
                                      const std::vector<float>& coefficients, uint32_t K, double step) {
   auto plan = geometry::build_vertex_prediction(fx.connectivity);
   EXPECT_TRUE(plan);
@@ -144,7 +147,7 @@ CoefficientErrors coefficient_errors(const Fixture& fx, const cooker::geometry_d
   for (size_t e = 0; e < plan->entries.size(); ++e) {
     uint32_t row = plan->entries[e].row;
     for (uint32_t k = 0; k < K; ++k) {
-      double exact = pca.projections(row, k) / std::sqrt(double(fx.frames));
+      double exact = exact_projections(row, k) / std::sqrt(double(fx.frames));
       double error = (std::fabs(exact - coefficients[size_t(row) * K + k]) - 1e-7 * std::fabs(exact)) / step;
       double& worst = e < plan->entries.size() / 2 ? errors.first_half : errors.second_half;
       worst = std::max(worst, error);
@@ -159,16 +162,23 @@ TEST(GeometryCodec, ClosedLoopCoefficientErrorStaysWithinOneStep) {
   // no drift from the start of the traversal to its end.
   Fixture fx = make_fixture(30, 30, 16, 4, {100, 400});
   const double D = 1.0 / 300;
-  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {10, D, 1.0 / 2000});
+  const double Q = 1.0 / 2000;
+  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {10, D, Q});
   ASSERT_TRUE(encoded);
   auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
   ASSERT_TRUE(decoded);
-  auto pca = cooker::geometry_detail::compute_trajectory_pca(fx.view(), 10, 1);
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 10, 1);
   const uint32_t K = decoded->basis_count;
   ASSERT_EQ(K, 10u);
   const float step = read_f32(encoded->bytes, 20);
   EXPECT_NEAR(step, D * pca.diagonal, 1e-6 * step);
-  CoefficientErrors errors = coefficient_errors(fx, pca, decoded->coefficients, K, step);
+  // The encoder quantizes the coefficients refitted to its quantized basis.
+  auto basis = quantize_basis(pca, K, Q);
+  ASSERT_TRUE(basis);
+  Eigen::MatrixXd targets;
+  refit_to_quantized_basis(pca, *basis, &targets);
+  CoefficientErrors errors = coefficient_errors(fx, targets, decoded->coefficients, K, step);
   EXPECT_LE(errors.first_half, 1.0 + 1e-5);
   EXPECT_LE(errors.second_half, 1.0 + 1e-5);
   EXPECT_GT(errors.second_half, 0.5);  // the rate-distortion choice did move some values
@@ -186,7 +196,7 @@ TEST(GeometryCodec, WithoutRateDistortionTheErrorIsTheRoundingError) {
   ASSERT_TRUE(basis && coefficients);
   auto decoded = decode_geometry(write_segment(pca, *basis, *coefficients, *plan), fx.connectivity);
   ASSERT_TRUE(decoded) << decoded.error().describe();
-  CoefficientErrors errors = coefficient_errors(fx, pca, decoded->coefficients, 10, coefficients->step);
+  CoefficientErrors errors = coefficient_errors(fx, pca.projections, decoded->coefficients, 10, coefficients->step);
   EXPECT_LE(errors.first_half, 0.5 + 1e-5);
   EXPECT_LE(errors.second_half, 0.5 + 1e-5);
   EXPECT_GT(errors.second_half, 0.3);
@@ -212,7 +222,7 @@ TEST(GeometryCodec, EncoderModelOfTheDecoderIsExact) {
 }
 
 TEST(GeometryCodec, EveryStreamCountAndThreadCountDecodesTheSameValues) {
-  // The coefficients and temporal vectors split over S independent streams (k mod S) decode to
+  // The coefficients and temporal vectors split over S independent streams (coefficient blocks) decode to
   // exactly the values the encoder chose, for every S, on one thread or several; the streams
   // change the row contexts, not the values (lambda 0: the values do not depend on the models).
   Fixture fx = make_fixture(30, 24, 40, 2, {100});
@@ -225,7 +235,11 @@ TEST(GeometryCodec, EveryStreamCountAndThreadCountDecodesTheSameValues) {
   for (uint32_t S = 1; S <= geometry::kMaxStreams; ++S) {
     auto coefficients = quantize_coefficients(pca, 9, 1.0 / 1500, *plan, 0.0, S);
     ASSERT_TRUE(coefficients);
-    ASSERT_EQ(coefficients->streams, S);
+    ASSERT_EQ(coefficients->layout.streams, S);
+    // The blocks cover every coefficient once, in order, none empty.
+    EXPECT_EQ(coefficients->layout.first[0], 0u);
+    EXPECT_EQ(coefficients->layout.first[S], 9u);
+    for (uint32_t s = 0; s < S; ++s) EXPECT_LT(coefficients->layout.first[s], coefficients->layout.first[s + 1]);
     auto bytes = write_segment(pca, *basis, *coefficients, *plan);
     ASSERT_EQ(bytes[5], S);
     DecodedSegment model = dequantized_segment(pca, *basis, *coefficients);
@@ -260,7 +274,7 @@ TEST(GeometryCodec, LargeSegmentsUseTwoStreamsAndDecodeOnTwoThreads) {
   EXPECT_EQ(one->mean, two->mean);
   // A stream size that overruns the payload is refused; one that moves the boundary is corrupt.
   const uint32_t K = encoded->params.basis_count;
-  const size_t size_at = geometry::kFixedHeaderBytes + 5 * size_t(K);
+  const size_t size_at = geometry::stream_sizes_offset(K, 2);
   std::vector<uint8_t> bad = encoded->bytes;
   geometry::write_u32(&bad[size_at], uint32_t(bad.size()));
   auto r = decode_geometry(bad, fx.connectivity, two_threads);
@@ -286,6 +300,114 @@ TEST(GeometryCodec, ErrorEstimateMatchesMeasuredError) {
   for (int k = 0; k < 12; ++k) estimate += terms.basis[k] + coefficient_terms[k];
   MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, *basis, *coefficients), 1);
   EXPECT_NEAR(estimate, measured.squared, 0.05 * measured.squared);
+}
+
+TEST(GeometryCodec, RefittedCoefficientsFitTheQuantizedBasisBest) {
+  // With the coefficients unquantized, the refit to the quantized mean and basis leaves no more
+  // error than the PCA's own coefficients (least squares), and its error terms predict that error.
+  Fixture fx = make_fixture(20, 16, 30, 0);
+  using namespace cooker::geometry_detail;
+  const uint32_t K = 10;
+  auto pca = compute_trajectory_pca(fx.view(), K, 1);
+  auto basis = quantize_basis(pca, K, 1.0 / 300);  // coarse: a large basis error to absorb
+  ASSERT_TRUE(basis);
+  Eigen::MatrixXd targets;
+  const ErrorTerms terms = refit_to_quantized_basis(pca, *basis, &targets);
+  ASSERT_EQ(targets.rows(), Eigen::Index(pca.vertex_count));
+  ASSERT_EQ(targets.cols(), Eigen::Index(K));
+  QuantizedCoefficients unused;
+  auto squared_error = [&](const Eigen::MatrixXd& projections) {
+    DecodedSegment segment = dequantized_segment(pca, *basis, unused);
+    segment.coefficients.resize(size_t(pca.vertex_count) * K);
+    for (uint32_t i = 0; i < pca.vertex_count; ++i)
+      for (uint32_t k = 0; k < K; ++k)
+        segment.coefficients[size_t(i) * K + k] = float(projections(i, k) / std::sqrt(double(pca.frame_count)));
+    return measure_error(fx.view(), segment, 1).squared;
+  };
+  const double refitted = squared_error(targets);
+  const double original = squared_error(pca.projections.leftCols(K));
+  EXPECT_LT(refitted, 0.9 * original);  // a coarse basis: the refit must win clearly
+  double estimate = pca.tail_energy(K) + terms.mean;
+  for (double t : terms.basis) estimate += t;
+  EXPECT_NEAR(estimate, refitted, 0.05 * refitted);
+}
+
+TEST(GeometryCodec, QuantizedSegmentEstimateMatchesMeasuredError) {
+  Fixture fx = make_fixture(25, 20, 40, 2);
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 12, 1);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
+  auto segment = quantize_segment(pca, 12, 1.0 / 800, 1.0 / 2000, *plan);
+  ASSERT_TRUE(segment) << segment.error().describe();
+  MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, segment->basis, segment->coefficients), 1);
+  EXPECT_NEAR(segment->error, measured.squared, 0.05 * measured.squared);
+  // What write_segment writes decodes to exactly that model.
+  auto decoded = decode_geometry(write_segment(pca, segment->basis, segment->coefficients, *plan), fx.connectivity);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  EXPECT_EQ(decoded->coefficients, dequantized_segment(pca, segment->basis, segment->coefficients).coefficients);
+}
+
+// A grid whose rest shape is irregular (every vertex moved within its cell) under smooth motion
+// and little noise: the parallelograms miss by the same offsets in every coefficient, which is
+// what the row fit learns.
+Fixture make_irregular_fixture(uint32_t width, uint32_t height, uint32_t frames) {
+  Fixture f = make_fixture(width, height, frames);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> jitter(-0.35f, 0.35f);
+  const uint32_t V = f.mesh.vertex_count;
+  for (uint32_t v = 0; v < V; ++v) {
+    const float u = (float(v % width) + jitter(rng)) / float(width - 1);
+    const float w = (float(v / width) + jitter(rng)) / float(height - 1);
+    for (uint32_t t = 0; t < frames; ++t) {
+      const float a = 0.07f * float(t);
+      float* q = &f.positions[(size_t(t) * V + v) * 3];
+      q[0] = u + 0.1f * std::sin(2.0f * w + a);
+      q[1] = w + 0.1f * std::cos(3.0f * u - a);
+      q[2] = 0.3f * std::sin(3.0f * u + a) * std::cos(2.0f * w - 2.0f * a);
+    }
+  }
+  return f;
+}
+
+TEST(GeometryCodec, RowFitOnAndOffBothDecodeExactly) {
+  // The header flag tells the decoder whether the encoder refined its parallelogram predictions;
+  // both ways the decoder reproduces the encoder's model.
+  Fixture fx = make_irregular_fixture(30, 24, 24);
+  using namespace cooker::geometry_detail;
+  auto pca = compute_trajectory_pca(fx.view(), 12, 1);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
+  size_t sizes[2] = {};
+  for (bool row_fit : {false, true}) {
+    auto segment = quantize_segment(pca, 12, 1.0 / 20000, 1.0 / 20000, *plan, row_fit);
+    ASSERT_TRUE(segment) << segment.error().describe();
+    auto bytes = write_segment(pca, segment->basis, segment->coefficients, *plan);
+    EXPECT_EQ(bytes[6], row_fit ? geometry::kFlagRowFit : 0);
+    auto decoded = decode_geometry(bytes, fx.connectivity);
+    ASSERT_TRUE(decoded) << decoded.error().describe();
+    EXPECT_EQ(decoded->coefficients, dequantized_segment(pca, segment->basis, segment->coefficients).coefficients);
+    sizes[row_fit] = bytes.size();
+  }
+  // On an irregular mesh the refined predictions leave smaller residuals.
+  EXPECT_LT(double(sizes[1]), 0.95 * double(sizes[0]));
+}
+
+TEST(GeometryCodec, TheEncoderKeepsTheRowFitOnlyWhereItPays) {
+  // Allowed the row fit, the encoder never writes more than without it: on the regular noisy grid
+  // (ideal parallelograms) it leaves the fit out, on the irregular one it keeps it.
+  for (bool irregular : {false, true}) {
+    Fixture fx = irregular ? make_irregular_fixture(30, 24, 16) : make_fixture(30, 24, 16);
+    cooker::GeometryEncodeOptions with_fit, without_fit;
+    without_fit.row_fit = false;
+    auto a = cooker::encode_geometry_for_error(fx.view(), fx.connectivity, 0.2, with_fit);
+    auto b = cooker::encode_geometry_for_error(fx.view(), fx.connectivity, 0.2, without_fit);
+    ASSERT_TRUE(a && b);
+    EXPECT_LE(a->bytes.size(), b->bytes.size()) << (irregular ? "irregular" : "regular");
+    EXPECT_LE(a->kg_error_percent, 0.2);
+    EXPECT_EQ(a->bytes[6], irregular ? geometry::kFlagRowFit : 0) << (irregular ? "irregular" : "regular");
+    EXPECT_EQ(b->bytes[6], 0);
+  }
 }
 
 TEST(GeometryCodec, CutCopiesAndIsolatedVerticesDecodeToTheirRows) {

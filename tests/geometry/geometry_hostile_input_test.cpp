@@ -127,6 +127,7 @@ std::vector<uint8_t> header(uint32_t vertices, uint32_t frames, uint32_t bases, 
   uint32_t bits;
   std::memcpy(&bits, &one, 4);
   for (size_t at = 20; at + 4 <= geometry::kFixedHeaderBytes + 4 * size_t(bases); at += 4) geometry::write_u32(&h[at], bits);
+  for (uint32_t k = 0; k < bases; ++k) geometry::write_u16(&h[geometry::fit_scales_offset(bases) + 2 * size_t(k)], 16);
   return h;
 }
 
@@ -177,6 +178,48 @@ TEST(GeometryHostileInput, PredictorWeightOutOfRangeIsCorrupt) {
     bytes[geometry::kFixedHeaderBytes + 4 * size_t(K) + K - 1] = bad;
     auto r = decode_geometry(bytes, e.connectivity);
     ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
+  }
+}
+
+TEST(GeometryHostileInput, UnknownHeaderFlagsAreCorrupt) {
+  Encoded e = encode_small();
+  for (uint8_t flags : {uint8_t(2), uint8_t(0x81)}) {
+    std::vector<uint8_t> bytes = e.bytes;
+    bytes[6] = flags;
+    auto r = decode_geometry(bytes, e.connectivity);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
+  }
+}
+
+TEST(GeometryHostileInput, FitScaleZeroIsCorrupt) {
+  // The row fit's scales are at least 1 (a zero would weigh a coefficient infinitely).
+  Encoded e = encode_small();
+  const uint32_t K = geometry::read_u32(&e.bytes[16]);
+  ASSERT_GT(K, 0u);
+  std::vector<uint8_t> bytes = e.bytes;
+  geometry::write_u16(&bytes[geometry::fit_scales_offset(K) + 2 * size_t(K - 1)], 0);
+  auto r = decode_geometry(bytes, e.connectivity);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
+}
+
+TEST(GeometryHostileInput, StreamBlocksOutOfOrderAreCorrupt) {
+  // A two-stream segment's block boundary must lie strictly inside (0, K).
+  Encoded e = encode_small();
+  const uint32_t K = geometry::read_u32(&e.bytes[16]);
+  ASSERT_GT(K, 2u);
+  std::vector<uint8_t> two = e.bytes;
+  // Rewrite the header for two streams: boundary, then the first stream's size (any).
+  const size_t blocks_at = geometry::stream_blocks_offset(K);
+  two.insert(two.begin() + std::ptrdiff_t(blocks_at), 8, 0);
+  two[5] = 2;
+  for (uint32_t boundary : {0u, K, K + 7}) {
+    std::vector<uint8_t> bytes = two;
+    geometry::write_u32(&bytes[blocks_at], boundary);
+    auto r = decode_geometry(bytes, e.connectivity);
+    ASSERT_FALSE(r) << boundary;
     EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
   }
 }

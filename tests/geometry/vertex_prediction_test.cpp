@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 namespace coddyac {
 namespace {
 
@@ -51,6 +54,37 @@ TEST(VertexPrediction, DependsOnlyOnTheConnectivity) {
     EXPECT_EQ(a->entries[e].kind, b->entries[e].kind);
     for (int r = 0; r < 3; ++r) EXPECT_EQ(a->entries[e].ref[r], b->entries[e].ref[r]);
   }
+}
+
+TEST(VertexPrediction, RegressorsAreTheParallelogramsFirstDistinctRows) {
+  // The row fit's regressors: the distinct rows the entry's parallelograms name, in that order,
+  // at most RowFit::kMaxRegressors (rows coded earlier, like every reference).
+  test::GridMesh mesh = test::make_grid(14, 11, 0);
+  DecodedConnectivity c = test::make_connectivity(mesh.triangles, mesh.vertex_count, {20, 40});
+  auto plan = geometry::build_vertex_prediction(c);
+  ASSERT_TRUE(plan);
+  size_t parallelogram_rows = 0, five = 0;
+  for (const geometry::VertexPrediction& e : plan->entries) {
+    if (e.kind != PredictorKind::parallelogram) {
+      EXPECT_EQ(e.regressor_count, 0u);
+      continue;
+    }
+    ++parallelogram_rows;
+    std::vector<uint32_t> expected;
+    auto name = [&](uint32_t r) {
+      if (expected.size() < uint32_t(geometry::RowFit::kMaxRegressors) &&
+          std::find(expected.begin(), expected.end(), r) == expected.end())
+        expected.push_back(r);
+    };
+    for (uint32_t r : e.ref) name(r);
+    for (uint32_t p = 1; p < e.parallelograms; ++p)
+      for (uint32_t i = 0; i < 3; ++i) name(plan->more_refs[e.more + 3 * (p - 1) + i]);
+    ASSERT_EQ(e.regressor_count, expected.size());
+    for (uint32_t j = 0; j < e.regressor_count; ++j) EXPECT_EQ(plan->regressor_rows[e.regressors + j], expected[j]);
+    five += e.regressor_count == 5;
+  }
+  EXPECT_GT(parallelogram_rows, plan->row_count / 2);
+  EXPECT_GT(five, 0u);
 }
 
 TEST(VertexPrediction, PredictorsAreExactIntegerArithmetic) {

@@ -133,12 +133,15 @@ Result<GeometryEncodeResult> encode_geometry(const SegmentFrames& frames, const 
   if (!plan) return plan.error();
   const TrajectoryPca pca = compute_trajectory_pca(frames, basis_count, options.threads);
   const uint32_t K = std::min(basis_count, pca.component_count());
-  auto coefficients = quantize_coefficients(pca, K, params.coefficient_step, *plan);
-  if (!coefficients) return coefficients.error();
-  const std::vector<double> energy = coefficient_energies(*coefficients, pca.vertex_count);
-  auto basis = quantize_basis(pca, K, params.basis_step, kCoefficientLambda, &energy);
-  if (!basis) return basis.error();
-  std::vector<uint8_t> bytes = write_segment(pca, *basis, *coefficients, *plan);
+  // With the row fit allowed, the smaller of with and without it (see encode_geometry_for_error).
+  std::vector<uint8_t> bytes;
+  for (bool row_fit : {false, true}) {
+    if (row_fit && !options.row_fit) break;
+    auto quantized = quantize_segment(pca, K, params.coefficient_step, params.basis_step, *plan, row_fit);
+    if (!quantized) return quantized.error();
+    std::vector<uint8_t> written = write_segment(pca, quantized->basis, quantized->coefficients, *plan);
+    if (bytes.empty() || written.size() < bytes.size()) bytes = std::move(written);
+  }
   GeometryParams used = params;
   used.basis_count = K;
   return finish_encoding(frames, *plan, std::move(bytes), used, options.threads);

@@ -49,40 +49,33 @@ struct Candidate {
 
 class Search {
  public:
-  Search(const TrajectoryPca& pca, const geometry::VertexPredictionPlan& plan, double budget)
-      : pca_(pca), plan_(plan), budget_(budget),
+  Search(const TrajectoryPca& pca, const geometry::VertexPredictionPlan& plan, double budget, bool row_fit)
+      : pca_(pca), plan_(plan), budget_(budget), row_fit_(row_fit),
         balance_(std::sqrt(double(pca.frame_count) / double(std::max(1u, pca.vertex_count)))) {}
 
   double basis_step_for(double coefficient_step, double ratio) const {
     return std::clamp(coefficient_step * ratio * balance_, kMinStep, kMaxStep);
   }
 
-  // Error estimate with the coefficients rounded to nearest (cheap: no coding order).
+  // Error estimate with the coefficients rounded to nearest (cheap: no coding order, no refit of
+  // the coefficients, only of the error terms).
   std::optional<double> rounded_error(uint32_t K, double coefficient_step, double basis_step) const {
     auto basis = quantize_basis(pca_, K, basis_step, 0.0);
     if (!basis) return std::nullopt;
     auto coefficient_error = rounded_coefficient_error(pca_, basis->basis_count, coefficient_step);
     if (!coefficient_error) return std::nullopt;
-    return basis_side_error(*basis) + *coefficient_error;
+    const ErrorTerms terms = refit_to_quantized_basis(pca_, *basis, nullptr);
+    double error = pca_.tail_energy(basis->basis_count) + terms.mean + *coefficient_error;
+    for (double t : terms.basis) error += t;
+    return error;
   }
 
-  struct Quantized {
-    QuantizedBasis basis;
-    QuantizedCoefficients coefficients;
-    double error = 0.0;
-  };
-  // The real quantization (rate-distortion optimised coefficients) and its error estimate.
-  std::optional<Quantized> quantized(uint32_t K, double coefficient_step, double basis_step) const {
-    K = std::min(K, pca_.component_count());
-    auto coefficients = quantize_coefficients(pca_, K, coefficient_step, plan_);
-    if (!coefficients) return std::nullopt;
-    const std::vector<double> energy = coefficient_energies(*coefficients, pca_.vertex_count);
-    auto basis = quantize_basis(pca_, K, basis_step, kCoefficientLambda, &energy);
-    if (!basis) return std::nullopt;
-    Quantized out{std::move(*basis), std::move(*coefficients), 0.0};
-    out.error = basis_side_error(out.basis);
-    for (double t : coefficient_error_terms(pca_, out.coefficients)) out.error += t;
-    return out;
+  // The real quantization (refitted, rate-distortion optimised coefficients) and its error
+  // estimate.
+  std::optional<QuantizedSegment> quantized(uint32_t K, double coefficient_step, double basis_step) const {
+    auto q = quantize_segment(pca_, K, coefficient_step, basis_step, plan_, row_fit_);
+    if (!q) return std::nullopt;
+    return std::move(*q);
   }
 
   Candidate evaluate(uint32_t K, double ratio) const {
@@ -111,7 +104,7 @@ class Search {
     // by secant steps on "error above the truncation grows as D^2".
     const double tail = pca_.tail_energy(K);
     double d = std::exp(lo);
-    std::optional<Quantized> best;
+    std::optional<QuantizedSegment> best;
     double best_d = 0.0;
     for (int iteration = 0; iteration < kRdoIterations; ++iteration) {
       auto q = quantized(K, d, basis_step_for(d, ratio));
@@ -147,14 +140,8 @@ class Search {
   const TrajectoryPca& pca_;
   const geometry::VertexPredictionPlan& plan_;
   double budget_;
+  bool row_fit_;
   double balance_;
-
-  double basis_side_error(const QuantizedBasis& basis) const {
-    ErrorTerms terms = basis_error_terms(pca_, basis);
-    double error = pca_.tail_energy(basis.basis_count) + terms.mean;
-    for (double t : terms.basis) error += t;
-    return error;
-  }
 };
 
 bool better(const Candidate& a, const Candidate& b) {
@@ -186,7 +173,8 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   const uint32_t max_bases = GeometryLimits{}.max_bases;
   const TrajectoryPca pca =
       compute_trajectory_pca(frames, max_bases, threads, budget * kBudgetShare * 0.5, 1.5);
-  Search search(pca, *plan, budget);
+  const Search with_fit(pca, *plan, budget, options.row_fit), without_fit(pca, *plan, budget, false);
+  const Search* search = &with_fit;
 
   const uint32_t available = pca.component_count();
   uint32_t first = 0;
@@ -198,7 +186,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
     for (const auto& w : wanted)
       if (w.first <= available && !evaluated.count(w) && std::find(todo.begin(), todo.end(), w) == todo.end()) todo.push_back(w);
     std::vector<Candidate> results(todo.size());
-    parallel_for(todo.size(), threads, [&](size_t i) { results[i] = search.evaluate(todo[i].first, todo[i].second); });
+    parallel_for(todo.size(), threads, [&](size_t i) { results[i] = search->evaluate(todo[i].first, todo[i].second); });
     for (size_t i = 0; i < todo.size(); ++i) evaluated[todo[i]] = results[i];
   };
   auto best_of = [&](double ratio, bool any_ratio) {
@@ -219,6 +207,15 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
       double t = points == 1 ? 0.0 : double(i) / double(points - 1);
       uint32_t k = uint32_t(std::lround(double(lo) * std::pow(double(hi) / double(lo), t)));
       ks.push_back(std::clamp(k, lo, hi));
+    }
+    // The row fit pays where the mesh is irregular; on near-ideal parallelograms with noisy
+    // coefficients it can cost. Decided on the middle of the scan, coded both ways (in parallel).
+    if (options.row_fit) {
+      const uint32_t k = ks[points / 2];
+      Candidate both[2];
+      parallel_for(2, threads, [&](size_t i) { both[i] = (i ? without_fit : with_fit).evaluate(k, 1.0); });
+      if (both[1].feasible && both[1].bytes < both[0].bytes) search = &without_fit;
+      evaluated[{k, 1.0}] = both[search == &without_fit];
     }
     std::vector<std::pair<uint32_t, double>> wanted;
     for (uint32_t k : ks) wanted.push_back({k, 1.0});
@@ -259,7 +256,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
 
   // Exact check by decoding; shrink the steps while the estimate was too optimistic.
   for (int attempt = 0;; ++attempt) {
-    auto bytes = search.encode(best.basis_count, best.coefficient_step, best.basis_step);
+    auto bytes = search->encode(best.basis_count, best.coefficient_step, best.basis_step);
     if (!bytes) return bytes.error();
     GeometryParams params{best.basis_count, best.coefficient_step, best.basis_step};
     auto result = finish_encoding(frames, *plan, std::move(*bytes), params, threads);
@@ -273,7 +270,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
         if (!(grow > 1.001) || best.coefficient_step >= kMaxStep) break;
         const double coefficient_step = std::min(kMaxStep, best.coefficient_step * grow);
         const double basis_step = std::min(kMaxStep, best.basis_step * grow);
-        auto grown_bytes = search.encode(best.basis_count, coefficient_step, basis_step);
+        auto grown_bytes = search->encode(best.basis_count, coefficient_step, basis_step);
         if (!grown_bytes || grown_bytes->size() >= result->bytes.size()) break;
         GeometryParams grown_params{best.basis_count, coefficient_step, basis_step};
         auto grown = finish_encoding(frames, *plan, std::move(*grown_bytes), grown_params, threads);

@@ -3,8 +3,11 @@
 #include "entropy/range_coder.h"
 #include "geometry/residual_cost.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -192,9 +195,10 @@ std::vector<uint8_t> choose_weights(const std::vector<int32_t>& rounded, uint32_
   return weights;
 }
 
-// Residual shift per coefficient from the mean residual magnitude of the rounded values.
-std::vector<uint8_t> choose_shifts(const std::vector<int32_t>& rounded, uint32_t K,
-                                   const geometry::VertexPredictionPlan& plan, const std::vector<uint8_t>& weights) {
+// Mean residual magnitude per coefficient of the rounded values (without the row fit).
+std::vector<double> mean_residual_magnitudes(const std::vector<int32_t>& rounded, uint32_t K,
+                                             const geometry::VertexPredictionPlan& plan,
+                                             const std::vector<uint8_t>& weights) {
   std::vector<double> sum(K, 0.0);
   for (const geometry::VertexPrediction& entry : plan.entries) {
     const int32_t* row = &rounded[size_t(entry.row) * K];
@@ -202,10 +206,116 @@ std::vector<uint8_t> choose_shifts(const std::vector<int32_t>& rounded, uint32_t
       sum[k] += std::fabs(double(row[k]) -
                           double(geometry::predict_weighted(entry, plan.more_refs.data(), &rounded[k], K, weights[k])));
   }
-  std::vector<uint8_t> shifts(K);
-  for (uint32_t k = 0; k < K; ++k)
-    shifts[k] = uint8_t(geometry::shift_for_mean_magnitude(sum[k] / double(std::max<size_t>(1, plan.entries.size()))));
-  return shifts;
+  for (double& m : sum) m /= double(std::max<size_t>(1, plan.entries.size()));
+  return sum;
+}
+
+// The row fit's scale of a coefficient: its mean residual magnitude plus half a step (so that
+// nearly-zero coefficients do not dominate the fit), in sixteenths of a step.
+uint16_t fit_scale_of(double mean_magnitude) {
+  return uint16_t(std::clamp(std::lround(16.0 * (mean_magnitude + 0.5)), 1l, 65535l));
+}
+
+// A row's predictions as the decoder forms them: its predictor (the weighted parallelograms for
+// most rows), refined for parallelogram rows by the row fit (kN regressors; 0: no fit) of the
+// coefficient's stream. predict(k) then commit(value), k = 0, 1, ... in order.
+template <int kN>
+class RowPredictor {
+ public:
+  RowPredictor(const geometry::VertexPrediction& entry, const geometry::VertexPredictionPlan& plan,
+               const int32_t* values, uint32_t K, const geometry::StreamLayout& layout, const uint8_t* weights,
+               const double* fit_weights)
+      : entry_(entry), plan_(plan), values_(values), K_(K), layout_(layout), weights_(weights),
+        fit_weights_(fit_weights) {
+    if constexpr (kN > 0)
+      for (uint32_t s = 0; s < layout_.streams; ++s) fits_[s].template reset<kN>();
+  }
+
+  int64_t predict(uint32_t k) {
+    prior_ = geometry::predict_weighted(entry_, plan_.more_refs.data(), values_ + k, K_, weights_[k]);
+    if constexpr (kN == 0) {
+      return prior_;
+    } else {
+      k_ = k;
+      stream_ = layout_.stream_of_coefficient(k);
+      const uint32_t* regressors = &plan_.regressor_rows[entry_.regressors];
+      for (int j = 0; j < kN; ++j) x_[j] = double(values_[size_t(regressors[j]) * K_ + k]);
+      geometry::RowFit& fit = fits_[stream_];
+      if (geometry::RowFit::refit_before(k - layout_.first[stream_])) fit.template solve<kN>();
+      return fit.template refine<kN>(prior_, x_);
+    }
+  }
+  // The value chosen for the coefficient of the last predict().
+  void commit(int32_t value) {
+    if constexpr (kN > 0) fits_[stream_].template add<kN>(x_, int64_t(value) - prior_, fit_weights_[k_]);
+  }
+
+ private:
+  const geometry::VertexPrediction& entry_;
+  const geometry::VertexPredictionPlan& plan_;
+  const int32_t* values_;
+  uint32_t K_;
+  const geometry::StreamLayout& layout_;
+  const uint8_t* weights_;
+  const double* fit_weights_;
+  int64_t prior_ = 0;
+  uint32_t k_ = 0, stream_ = 0;
+  double x_[kN > 0 ? kN : 1] = {};
+  geometry::RowFit fits_[kN > 0 ? geometry::kMaxStreams : 1];
+};
+
+// Calls f(predictor) with the RowPredictor for the entry's row.
+template <class F>
+void with_row_predictor(const geometry::VertexPrediction& entry, const geometry::VertexPredictionPlan& plan,
+                        const int32_t* values, uint32_t K, const geometry::StreamLayout& layout, bool row_fit,
+                        const uint8_t* weights, const double* fit_weights, F&& f) {
+  static_assert(geometry::RowFit::kMaxRegressors == 5, "with_row_predictor lists every fit size");
+  const uint32_t n = row_fit && entry.kind == geometry::PredictorKind::parallelogram ? entry.regressor_count : 0;
+  auto run = [&](auto size) {
+    RowPredictor<decltype(size)::value> predictor(entry, plan, values, K, layout, weights, fit_weights);
+    f(predictor);
+  };
+  switch (n) {
+    case 1: run(std::integral_constant<int, 1>{}); break;
+    case 2: run(std::integral_constant<int, 2>{}); break;
+    case 3: run(std::integral_constant<int, 3>{}); break;
+    case 4: run(std::integral_constant<int, 4>{}); break;
+    case 5: run(std::integral_constant<int, 5>{}); break;
+    default: run(std::integral_constant<int, 0>{}); break;
+  }
+}
+
+std::vector<double> fit_weights_of(const std::vector<uint16_t>& scales) {
+  std::vector<double> weights(scales.size());
+  for (size_t k = 0; k < scales.size(); ++k) weights[k] = geometry::RowFit::weight_of_scale(scales[k]);
+  return weights;
+}
+
+// Coefficient blocks of about equal decoding work, one per stream (at most one stream per
+// coefficient): a value costs a fixed amount (its prediction, fit and first decision) plus about
+// one decision per bit of its residual.
+geometry::StreamLayout choose_blocks(const std::vector<double>& mean_magnitudes, uint32_t streams) {
+  const uint32_t K = uint32_t(mean_magnitudes.size());
+  geometry::StreamLayout layout;
+  layout.streams = std::clamp(streams, 1u, std::max(1u, K));
+  const uint32_t S = layout.streams;
+  layout.first[S] = K;
+  if (S == 1) return layout;
+  constexpr double kFixedCost = 3.0;
+  std::vector<double> cost(K);
+  double total = 0.0;
+  for (uint32_t k = 0; k < K; ++k) total += cost[k] = kFixedCost + std::log2(1.0 + mean_magnitudes[k]);
+  double sum = 0.0;
+  uint32_t s = 1;
+  for (uint32_t k = 0; k < K && s < S; ++k) {
+    if (sum >= total * double(s) / double(S)) layout.first[s++] = k;
+    sum += cost[k];
+  }
+  for (; s < S; ++s) layout.first[s] = K;
+  // Non-empty blocks: at least one coefficient each, in order.
+  for (s = 1; s < S; ++s) layout.first[s] = std::max(layout.first[s], layout.first[s - 1] + 1);
+  for (s = S - 1; s >= 1; --s) layout.first[s] = std::min(layout.first[s], layout.first[s + 1] - 1);
+  return layout;
 }
 
 }  // namespace
@@ -223,14 +333,15 @@ uint32_t choose_stream_count(uint32_t vertex_count, uint32_t frame_count, uint32
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
                                                     double coefficient_step,
                                                     const geometry::VertexPredictionPlan& plan, double lambda,
-                                                    uint32_t streams) {
+                                                    uint32_t streams, const Eigen::MatrixXd* targets, bool row_fit) {
   const uint32_t K = std::min(basis_count, pca.component_count());
   const uint32_t V = pca.vertex_count;
   QuantizedCoefficients out;
   out.basis_count = K;
-  out.streams = streams != 0 ? std::min(streams, geometry::kMaxStreams)
-                             : choose_stream_count(V, pca.frame_count, K);
-  const uint32_t S = out.streams;
+  const uint32_t stream_count =
+      streams != 0 ? std::min(streams, geometry::kMaxStreams) : choose_stream_count(V, pca.frame_count, K);
+  out.layout = geometry::StreamLayout::single(K);
+  out.row_fit = row_fit;
   out.step = float(coefficient_step * pca.diagonal);
   if (!usable_step(out.step)) return make_error(ErrorCode::invalid_argument, "geometry: coefficient step not positive");
   if (plan.row_count != V || plan.entries.size() != V)
@@ -241,7 +352,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
   out.values.assign(size_t(V) * K, {});
   for (uint32_t i = 0; i < V; ++i)
     for (uint32_t k = 0; k < K; ++k) {
-      const double x = pca.projections(i, k) * scale;
+      const double x = (targets ? (*targets)(i, k) : pca.projections(i, k)) * scale;
       const double q = std::nearbyint(x);
       if (!(std::fabs(q) + 1.0 <= double(kMaxQuantized))) return step_too_small("coefficient");
       target[size_t(i) * K + k] = x;
@@ -249,8 +360,17 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     }
   if (K == 0) return out;
   out.weights = choose_weights(out.values, K, plan);
-  out.shifts = choose_shifts(out.values, K, plan, out.weights);
+  const std::vector<double> mean_magnitudes = mean_residual_magnitudes(out.values, K, plan, out.weights);
+  out.layout = choose_blocks(mean_magnitudes, stream_count);
+  const geometry::StreamLayout& layout = out.layout;
+  out.shifts.resize(K);
+  out.fit_scales.resize(K);
+  for (uint32_t k = 0; k < K; ++k) {
+    out.shifts[k] = uint8_t(geometry::shift_for_mean_magnitude(mean_magnitudes[k]));
+    out.fit_scales[k] = fit_scale_of(mean_magnitudes[k]);
+  }
   if (!(lambda > 0.0)) return out;
+  const std::vector<double> fit_weights = fit_weights_of(out.fit_scales);
 
   // Rate-distortion choice between the two levels around each value, in coding order, with the
   // models evolving as the writer's will (same contexts, same updates).
@@ -266,27 +386,31 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     const double* x = &target[size_t(entry.row) * K];
     uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
     geometry::RowActivity own_of_stream[geometry::kMaxStreams];
-    for (uint32_t k = 0; k < K; ++k) {
-      geometry::RowActivity& own = own_of_stream[k % S];
-      const int context =
-          neighbourhood.context(k, own, geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, out.shifts[k]));
-      const int64_t prediction = geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, out.weights[k]);
-      const double low = std::floor(x[k]);
-      const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
-      const int32_t r_low = int32_t(int64_t(low) - prediction);
-      const int shift = out.shifts[k];
-      const int sign_context =
-          geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
-      const float j_low =
-          residual_cost(context_models[k], context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
-      const float j_high =
-          residual_cost(context_models[k], context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
-      const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
-      update_residual_model(context_models[k], context, residual, shift, sign_context);
-      row[k] = int32_t(prediction + residual);
-      row_magnitude[k] = geometry::context_magnitude(residual, shift);
-      own.add(row_magnitude[k]);
-    }
+    with_row_predictor(entry, plan, q, K, layout, out.row_fit, out.weights.data(), fit_weights.data(),
+                       [&](auto& predictor) {
+      for (uint32_t k = 0; k < K; ++k) {
+        geometry::RowActivity& own = own_of_stream[layout.stream_of_coefficient(k)];
+        const int context =
+            neighbourhood.context(k, own, geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, out.shifts[k]));
+        const int64_t prediction = predictor.predict(k);
+        const double low = std::floor(x[k]);
+        const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
+        const int32_t r_low = int32_t(int64_t(low) - prediction);
+        const int shift = out.shifts[k];
+        const int sign_context =
+            geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
+        const float j_low =
+            residual_cost(context_models[k], context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
+        const float j_high =
+            residual_cost(context_models[k], context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
+        const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
+        update_residual_model(context_models[k], context, residual, shift, sign_context);
+        row[k] = int32_t(prediction + residual);
+        predictor.commit(row[k]);
+        row_magnitude[k] = geometry::context_magnitude(residual, shift);
+        own.add(row_magnitude[k]);
+      }
+    });
   }
   return out;
 }
@@ -296,7 +420,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
                                    const geometry::VertexPredictionPlan& plan) {
   const uint32_t K = basis.basis_count;
   const size_t values = size_t(pca.frame_count) * 3;
-  const geometry::StreamLayout layout{K > 0 ? std::max(1u, std::min(coefficients.streams, geometry::kMaxStreams)) : 1u};
+  const geometry::StreamLayout& layout = coefficients.layout;
   const uint32_t S = layout.streams;
   std::vector<entropy::RangeEncoder> encoders(S);
   // Residual magnitudes of every temporal vector (j = 0 the mean), for the next one in its stream.
@@ -316,6 +440,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
     std::vector<geometry::EncoderSink> sinks;
     for (entropy::RangeEncoder& encoder : encoders) sinks.push_back({encoder});
     const int32_t* q = coefficients.values.data();
+    const std::vector<double> fit_weights = fit_weights_of(coefficients.fit_scales);
     for (const geometry::VertexPrediction& entry : plan.entries) {
       geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
       const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
@@ -323,19 +448,22 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
       const int32_t* row = q + size_t(entry.row) * K;
       uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
       geometry::RowActivity own_of_stream[geometry::kMaxStreams];
-      for (uint32_t k = 0; k < K; ++k) {
-        const uint32_t s = layout.stream_of_coefficient(k);
-        const int64_t prediction =
-            geometry::predict_weighted(entry, plan.more_refs.data(), q + k, K, coefficients.weights[k]);
-        const int32_t residual = int32_t(int64_t(row[k]) - prediction);
-        const int sign_context =
-            geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
-        const uint32_t bend = geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, coefficients.shifts[k]);
-        geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
-                                coefficients.shifts[k], sign_context);
-        row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
-        own_of_stream[s].add(row_magnitude[k]);
-      }
+      with_row_predictor(entry, plan, q, K, layout, coefficients.row_fit, coefficients.weights.data(), fit_weights.data(),
+                         [&](auto& predictor) {
+        for (uint32_t k = 0; k < K; ++k) {
+          const uint32_t s = layout.stream_of_coefficient(k);
+          const int64_t prediction = predictor.predict(k);
+          predictor.commit(row[k]);
+          const int32_t residual = int32_t(int64_t(row[k]) - prediction);
+          const int sign_context =
+              geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
+          const uint32_t bend = geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, coefficients.shifts[k]);
+          geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
+                                  coefficients.shifts[k], sign_context);
+          row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
+          own_of_stream[s].add(row_magnitude[k]);
+        }
+      });
     }
   }
   std::vector<std::vector<uint8_t>> streams(S);
@@ -345,6 +473,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   std::memcpy(out.data(), geometry::kMagic, 4);
   out[4] = geometry::kVersion;
   out[5] = uint8_t(S);
+  out[6] = coefficients.row_fit ? geometry::kFlagRowFit : 0;
   geometry::write_u32(&out[8], pca.vertex_count);
   geometry::write_u32(&out[12], pca.frame_count);
   geometry::write_u32(&out[16], K);
@@ -353,8 +482,10 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   for (uint32_t k = 0; k < K; ++k) put_f32(out, geometry::kFixedHeaderBytes + 4 * size_t(k), basis.basis_steps[k]);
   for (uint32_t k = 0; k < K; ++k)
     out[geometry::kFixedHeaderBytes + 4 * size_t(K) + k] = uint8_t(coefficients.weights[k] | (coefficients.shifts[k] << 3));
+  for (uint32_t k = 0; k < K; ++k) geometry::write_u16(&out[geometry::fit_scales_offset(K) + 2 * size_t(k)], coefficients.fit_scales[k]);
+  for (uint32_t s = 1; s < S; ++s) geometry::write_u32(&out[geometry::stream_blocks_offset(K) + 4 * size_t(s - 1)], layout.first[s]);
   for (uint32_t s = 0; s + 1 < S; ++s)
-    geometry::write_u32(&out[geometry::kFixedHeaderBytes + 5 * size_t(K) + 4 * size_t(s)], uint32_t(streams[s].size()));
+    geometry::write_u32(&out[geometry::stream_sizes_offset(K, S) + 4 * size_t(s)], uint32_t(streams[s].size()));
   for (const std::vector<uint8_t>& stream : streams) out.insert(out.end(), stream.begin(), stream.end());
   return out;
 }
@@ -402,18 +533,73 @@ ErrorTerms basis_error_terms(const TrajectoryPca& pca, const QuantizedBasis& bas
   return terms;
 }
 
-std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const QuantizedCoefficients& coefficients) {
+std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const QuantizedCoefficients& coefficients,
+                                            const Eigen::MatrixXd* targets) {
   const uint32_t K = coefficients.basis_count;
   const double scale = coefficient_scale(pca);
   std::vector<double> terms(K, 0.0);
   for (uint32_t i = 0; i < pca.vertex_count; ++i)
     for (uint32_t k = 0; k < K; ++k) {
-      double d = pca.projections(i, k) * scale -
+      double d = (targets ? (*targets)(i, k) : pca.projections(i, k)) * scale -
                  double(geometry::dequantize(coefficients.values[size_t(i) * K + k], coefficients.step));
       terms[k] += d * d;
     }
   for (double& t : terms) t *= double(pca.frame_count);  // |b_k|^2 = F
   return terms;
+}
+
+ErrorTerms refit_to_quantized_basis(const TrajectoryPca& pca, const QuantizedBasis& basis, Eigen::MatrixXd* targets) {
+  const uint32_t K = basis.basis_count;
+  const Eigen::Index values = Eigen::Index(pca.frame_count) * 3;
+  const double sqrt_frames = std::sqrt(double(pca.frame_count));
+  // Columns: the quantized basis vectors B' and their errors dB = B - B' (|b_k|^2 = F).
+  Eigen::MatrixXd quantized(values, K), error(values, K);
+  for (uint32_t k = 0; k < K; ++k)
+    for (Eigen::Index j = 0; j < values; ++j) {
+      quantized(j, k) = double(geometry::dequantize(basis.basis[size_t(k) * size_t(values) + size_t(j)], basis.basis_steps[k]));
+      error(j, k) = pca.directions(j, k) * sqrt_frames - quantized(j, k);
+    }
+  Eigen::VectorXd mean_error(values);
+  for (Eigen::Index j = 0; j < values; ++j)
+    mean_error(j) = pca.mean[size_t(j)] - double(geometry::dequantize(basis.mean[size_t(j)], basis.mean_step));
+  // With c_i = p_i / sqrt(F): x_i - m' = dm + c_i B + tail_i, and the best c'_i solves
+  // c'_i G = dm B'^T + c_i B B'^T with G = B' B'^T; B B'^T = G + W, W = dB B'^T.
+  const Eigen::MatrixXd gram = quantized.transpose() * quantized;
+  const Eigen::MatrixXd cross = error.transpose() * quantized;  // W
+  const Eigen::VectorXd mean_in_basis = quantized.transpose() * mean_error;
+  const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
+  if (targets) {
+    const auto p = pca.projections.leftCols(K);
+    Eigen::MatrixXd shift = p * cross;
+    shift.rowwise() += sqrt_frames * mean_in_basis.transpose();
+    *targets = p + solver.solve(shift.transpose()).transpose();
+  }
+  // What is left of an error y is |y|^2 - (B' y)^T G^-1 (B' y).
+  ErrorTerms terms;
+  terms.mean = double(pca.vertex_count) *
+               std::max(0.0, mean_error.squaredNorm() - mean_in_basis.dot(solver.solve(mean_in_basis)));
+  terms.basis.assign(K, 0.0);
+  for (uint32_t k = 0; k < K; ++k) {
+    const Eigen::VectorXd w = cross.row(k).transpose();
+    const double left = std::max(0.0, error.col(k).squaredNorm() - w.dot(solver.solve(w)));
+    terms.basis[k] = left * pca.energy[k] / double(pca.frame_count);
+  }
+  return terms;
+}
+
+Result<QuantizedSegment> quantize_segment(const TrajectoryPca& pca, uint32_t basis_count, double coefficient_step,
+                                          double basis_step, const geometry::VertexPredictionPlan& plan, bool row_fit) {
+  const uint32_t K = std::min(basis_count, pca.component_count());
+  auto basis = quantize_basis(pca, K, basis_step);
+  if (!basis) return basis.error();
+  Eigen::MatrixXd targets;
+  const ErrorTerms terms = refit_to_quantized_basis(pca, *basis, &targets);
+  auto coefficients = quantize_coefficients(pca, K, coefficient_step, plan, kCoefficientLambda, 0, &targets, row_fit);
+  if (!coefficients) return coefficients.error();
+  QuantizedSegment out{std::move(*basis), std::move(*coefficients), pca.tail_energy(K) + terms.mean};
+  for (double t : terms.basis) out.error += t;
+  for (double t : coefficient_error_terms(pca, out.coefficients, &targets)) out.error += t;
+  return out;
 }
 
 std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32_t basis_count,

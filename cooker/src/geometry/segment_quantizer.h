@@ -42,7 +42,9 @@ struct QuantizedCoefficients {
   std::vector<int32_t> values;   // V x K, row-major, rows in input vertex order
   std::vector<uint8_t> weights;  // K: parallelogram weight per coefficient (vertex_prediction.h)
   std::vector<uint8_t> shifts;   // K: residual shift per coefficient (residual_coding.h)
-  uint32_t streams = 1;          // independent coder streams (geometry_format.h StreamLayout)
+  std::vector<uint16_t> fit_scales;  // K: the row fit's scale per coefficient (row_fit.h)
+  bool row_fit = true;               // parallelogram predictions refined by the row fit
+  geometry::StreamLayout layout;  // the independent coder streams' coefficient blocks (geometry_format.h)
 };
 
 // How many independent streams a segment is coded in: one for small segments (each stream costs
@@ -71,10 +73,13 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
 // `streams` 0: choose_stream_count.
 // Closed loop in coding order: every prediction uses the values already chosen, exactly what the
 // decoder will have, so the error of each value is below one step (half a step with lambda 0).
+// `targets` (V x K, in pca.projections' units): the values to quantize instead of the PCA's
+// projections (refit_to_quantized_basis).
 Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, uint32_t basis_count,
                                                     double coefficient_step,
                                                     const geometry::VertexPredictionPlan& plan,
-                                                    double lambda = kCoefficientLambda, uint32_t streams = 0);
+                                                    double lambda = kCoefficientLambda, uint32_t streams = 0,
+                                                    const Eigen::MatrixXd* targets = nullptr, bool row_fit = true);
 
 std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
                                    const QuantizedCoefficients& coefficients,
@@ -96,7 +101,31 @@ struct ErrorTerms {
   std::vector<double> coefficients;  // per component
 };
 ErrorTerms basis_error_terms(const TrajectoryPca& pca, const QuantizedBasis& basis);
-std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const QuantizedCoefficients& coefficients);
+std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const QuantizedCoefficients& coefficients,
+                                            const Eigen::MatrixXd* targets = nullptr);
+
+// The coefficients that fit the data best with the quantized mean and basis (least squares, V x K
+// in pca.projections' units), and the error terms that are left: the parts of the mean and basis
+// errors that no coefficient can undo, those orthogonal to the quantized basis. A basis error is
+// mostly noise, and the refitted coefficients absorb the share of it inside the span of the K
+// vectors (about K / 3F), as they absorb the mean error's share. Measured: 0.3 to 0.8 % smaller
+// files at the same error.
+// The fit uses the PCA's view of the data, x_i = mean + p_i D + tail_i, and drops the tail's
+// product with the basis error (second order); the encoder's exact check covers it.
+// `targets` nullptr: the error terms only (O(K^2 F), no O(V K^2) refit).
+ErrorTerms refit_to_quantized_basis(const TrajectoryPca& pca, const QuantizedBasis& basis, Eigen::MatrixXd* targets);
+
+// A segment's values as the encoder writes them: the mean and basis quantized (basis steps set by
+// the PCA's energies), the coefficients refitted to them and quantized in closed loop, and the
+// estimated squared error (truncation + the refit's terms + the coefficients' rounding).
+struct QuantizedSegment {
+  QuantizedBasis basis;
+  QuantizedCoefficients coefficients;
+  double error = 0.0;
+};
+Result<QuantizedSegment> quantize_segment(const TrajectoryPca& pca, uint32_t basis_count, double coefficient_step,
+                                          double basis_step, const geometry::VertexPredictionPlan& plan,
+                                          bool row_fit = true);
 // Total coefficient error term for rounding to nearest at this step (what lambda 0 would give),
 // without storing anything; nullopt when the step is too small for the coder's range.
 std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32_t basis_count,

@@ -6,3 +6,5 @@ coddyac_runtime_library(coddyac_geometry_decoder
 # instructions per decision in the hot loops, 2 % of the decoding time.
 set_source_files_properties(temporal_coding.cpp geometry_decoder.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>")
+# The row fit (row_fit.h) must give the encoder's numbers bit for bit: no fused multiply-adds.
+target_compile_options(coddyac_geometry_decoder PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-ffp-contract=off>)

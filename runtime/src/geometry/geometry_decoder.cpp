@@ -36,6 +36,7 @@ struct CoefficientStream {
   std::vector<int32_t> values;       // V x columns, quantized
   std::vector<uint8_t> magnitudes;   // V x columns, residual magnitudes for the contexts
   std::vector<uint8_t> weights, shifts;
+  std::vector<double> fit_weights;   // per column, RowFit::weight_of_scale
   std::vector<geometry::ResidualModel> models;  // kPredictionContexts x columns
   std::vector<int64_t> predictions;
   std::vector<uint32_t> sums;
@@ -78,18 +79,18 @@ struct CoefficientStream {
   store_value(decoder, s.predictions[i], residual, s.shifts[i], own, row[i], row_magnitude[i]);
 }
 
-// A parallelogram row of N parallelograms, each value's prediction, bend and contexts computed
-// just before its residual: they depend only on earlier rows, so the processor works them out
-// while the coder's decisions for the previous values are still in flight (computed as a batch
-// before the row, they would wait for the row before to finish). Same integers as
-// geometry::predict_weighted and prediction_bend, which are linear in the parallelograms: with
-// S_ab the sum of ref0 + ref1 and S_c of ref2 over them, the bend is S_ab - 2 S_c and the weighted
-// sum 4 S_ab + w bend.
-template <uint32_t N>
+// A parallelogram row of N parallelograms, each value's prediction, bend, fit (kFit regressors;
+// 0: none) and contexts computed just before its residual: they depend only on earlier rows and
+// the row's earlier values, so the processor works them out while the coder's decisions for the
+// previous values are still in flight (computed as a batch before the row, they would wait for
+// the row before to finish). Same integers as geometry::predict_weighted and prediction_bend,
+// which are linear in the parallelograms: with S_ab the sum of ref0 + ref1 and S_c of ref2 over
+// them, the bend is S_ab - 2 S_c and the weighted sum 4 S_ab + w bend.
+template <uint32_t N, int kFit>
 [[gnu::always_inline]] inline void decode_parallelogram_row(entropy::RangeDecoder& decoder, CoefficientStream& s,
                                                             geometry::ResidualModel* models,
                                                             const geometry::VertexPrediction& entry,
-                                                            const uint32_t* more_refs, int32_t* row,
+                                                            const geometry::VertexPredictionPlan& plan, int32_t* row,
                                                             uint8_t* row_magnitude) {
   const uint32_t columns = s.columns;
   const int32_t* values = s.values.data();
@@ -100,17 +101,22 @@ template <uint32_t N>
   a[0] = values + size_t(entry.ref[0]) * columns;
   b[0] = values + size_t(entry.ref[1]) * columns;
   c[0] = values + size_t(entry.ref[2]) * columns;
-  const uint32_t* m = more_refs + entry.more;
+  const uint32_t* m = plan.more_refs.data() + entry.more;
   for (uint32_t j = 1; j < N; ++j, m += 3) {
     a[j] = values + size_t(m[0]) * columns;
     b[j] = values + size_t(m[1]) * columns;
     c[j] = values + size_t(m[2]) * columns;
   }
+  const int32_t* regressors[kFit > 0 ? kFit : 1];
+  for (int j = 0; j < kFit; ++j) regressors[j] = values + size_t(plan.regressor_rows[entry.regressors + j]) * columns;
   const uint8_t* ma = magnitudes + size_t(entry.ref[0]) * columns;
   const uint8_t* mb = magnitudes + size_t(entry.ref[1]) * columns;
   const uint8_t* mc = magnitudes + size_t(entry.ref[2]) * columns;
   const uint8_t* weights = s.weights.data();
   const uint8_t* shifts = s.shifts.data();
+  const double* fit_weights = s.fit_weights.data();
+  geometry::RowFit fit;
+  if constexpr (kFit > 0) fit.reset<kFit>();
   geometry::RowActivity own;
   for (uint32_t i = 0; i < columns; ++i) {
     int64_t ab = 0, cc = 0;
@@ -119,19 +125,46 @@ template <uint32_t N>
       cc += c[j][i];
     }
     const int64_t bend = ab - 2 * cc;
-    const int64_t prediction = geometry::average_weighted_parallelograms(4 * ab + int64_t(weights[i]) * bend, N);
+    const int64_t prior = geometry::average_weighted_parallelograms(4 * ab + int64_t(weights[i]) * bend, N);
+    int64_t prediction = prior;
+    double x[kFit > 0 ? kFit : 1];
+    if constexpr (kFit > 0) {
+      for (int j = 0; j < kFit; ++j) x[j] = double(regressors[j][i]);
+      if (geometry::RowFit::refit_before(i)) fit.solve<kFit>();
+      prediction = fit.refine<kFit>(prior, x);
+    }
     const int shift = shifts[i];
     const uint32_t activity = uint32_t(ma[i]) + mb[i] + mc[i] + geometry::bend_activity_of(entry, bend, shift);
     const int context = own.context(activity, 3);
     const int32_t residual = geometry::decode_residual(decoder, models[i], context, shift,
                                                        geometry::sign_context(prediction, bend));
     store_value(decoder, prediction, residual, shift, own, row[i], row_magnitude[i]);
+    if constexpr (kFit > 0) fit.add<kFit>(x, int64_t(row[i]) - prior, fit_weights[i]);
+  }
+}
+
+// decode_parallelogram_row for the entry's regressor count (kRowFit) or without the fit.
+template <uint32_t N, bool kRowFit>
+[[gnu::always_inline]] inline void decode_parallelogram_row_of(entropy::RangeDecoder& decoder, CoefficientStream& s,
+                                                               geometry::ResidualModel* models,
+                                                               const geometry::VertexPrediction& entry,
+                                                               const geometry::VertexPredictionPlan& plan, int32_t* row,
+                                                               uint8_t* row_magnitude) {
+  static_assert(geometry::RowFit::kMaxRegressors == 5, "every regressor count is listed");
+  switch (kRowFit ? entry.regressor_count : 0) {
+    case 1: decode_parallelogram_row<N, 1>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 2: decode_parallelogram_row<N, 2>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 3: decode_parallelogram_row<N, 3>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 4: decode_parallelogram_row<N, 4>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 5: decode_parallelogram_row<N, 5>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    default: decode_parallelogram_row<N, 0>(decoder, s, models, entry, plan, row, row_magnitude); break;
   }
 }
 
 // The coefficient residuals of one stream in plan order. Flattened so that the range decoder's
 // bit decoding is inlined into this loop (the hot path of decoding); the decoder is a local copy
 // so that its state stays in registers.
+template <bool kRowFit>
 #if defined(__GNUC__)
 __attribute__((flatten))
 #endif
@@ -144,10 +177,10 @@ void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionP
     uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
     if (entry.kind == geometry::PredictorKind::parallelogram) {
       switch (entry.parallelograms) {
-        case 1: decode_parallelogram_row<1>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
-        case 2: decode_parallelogram_row<2>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
-        case 3: decode_parallelogram_row<3>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
-        default: decode_parallelogram_row<4>(decoder, s, models, entry, more_refs, row, row_magnitude); break;
+        case 1: decode_parallelogram_row_of<1, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        case 2: decode_parallelogram_row_of<2, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        case 3: decode_parallelogram_row_of<3, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        default: decode_parallelogram_row_of<4, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
       }
     } else {
       const uint32_t neighbours = geometry::reference_count(entry.kind);
@@ -179,6 +212,7 @@ struct SegmentDecoder {
   const geometry::VertexPredictionPlan& plan;
   geometry::StreamLayout layout;
   uint32_t K = 0;
+  bool row_fit = true;
   size_t values = 0;  // 3F
   float mean_step = 1.0f;
   const float* basis_steps = nullptr;  // K
@@ -208,7 +242,10 @@ struct SegmentDecoder {
       stream.out_of_memory = true;
       return;
     }
-    decode_coefficients(stream, plan);
+    if (row_fit)
+      decode_coefficients<true>(stream, plan);
+    else
+      decode_coefficients<false>(stream, plan);
   }
 };
 
@@ -230,9 +267,10 @@ Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, 
   if (bytes[5] == 0 || bytes[5] > geometry::kMaxStreams)
     return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(bytes[5]) + " streams (1 to " +
                                               std::to_string(geometry::kMaxStreams) + " allowed)");
-  if (bytes[6] != 0 || bytes[7] != 0)
-    return make_error(ErrorCode::corrupt, "geometry: reserved header bytes are not zero");
+  if ((bytes[6] & ~geometry::kFlagRowFit) != 0 || bytes[7] != 0)
+    return make_error(ErrorCode::corrupt, "geometry: reserved header bits are not zero");
   GeometryHeaderInfo info;
+  info.row_fit = (bytes[6] & geometry::kFlagRowFit) != 0;
   info.stream_count = bytes[5];
   info.vertex_count = geometry::read_u32(&bytes[8]);
   info.frame_count = geometry::read_u32(&bytes[12]);
@@ -300,13 +338,31 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
     if ((coding[k] & 7) > geometry::kMaxParallelogramWeight || (coding[k] >> 3) > geometry::kMaxShift)
       return make_error(ErrorCode::corrupt, "geometry: coefficient " + std::to_string(k) + " coding byte " +
                                                 std::to_string(coding[k]) + " out of range");
+  std::vector<uint16_t> fit_scales(K);
+  for (uint32_t k = 0; k < K; ++k) {
+    fit_scales[k] = geometry::read_u16(&bytes[geometry::fit_scales_offset(K) + 2ull * k]);
+    if (fit_scales[k] == 0)
+      return make_error(ErrorCode::corrupt, "geometry: coefficient " + std::to_string(k) + " fit scale 0");
+  }
+  // The streams' coefficient blocks: non-empty, in order.
+  geometry::StreamLayout layout;
+  layout.streams = S;
+  layout.first[S] = K;
+  for (uint32_t s = 1; s < S; ++s) {
+    layout.first[s] = geometry::read_u32(&bytes[geometry::stream_blocks_offset(K) + 4ull * (s - 1)]);
+    if (layout.first[s] <= layout.first[s - 1] || layout.first[s] >= K)
+      return make_error(ErrorCode::corrupt, "geometry: stream " + std::to_string(s) + " starts at coefficient " +
+                                                std::to_string(layout.first[s]) + " (after " +
+                                                std::to_string(layout.first[s - 1]) + ", before " + std::to_string(K) +
+                                                " needed)");
+  }
   const std::span<const uint8_t> payload = bytes.subspan(header_bytes);
   // The streams' sizes, each within what is left.
   std::vector<std::span<const uint8_t>> stream_bytes(S);
   {
     size_t offset = 0;
     for (uint32_t s = 0; s + 1 < S; ++s) {
-      const uint32_t size = geometry::read_u32(&bytes[kFixedHeaderBytes + 5ull * K + 4ull * s]);
+      const uint32_t size = geometry::read_u32(&bytes[geometry::stream_sizes_offset(K, S) + 4ull * s]);
       if (size > payload.size() - offset)
         return make_error(ErrorCode::truncated, "geometry: stream " + std::to_string(s) + " of " +
                                                     std::to_string(size) + " bytes, " +
@@ -326,7 +382,6 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   segment.vertex_count = V;
   segment.frame_count = F;
   segment.basis_count = K;
-  const geometry::StreamLayout layout{S};
   thread_local std::vector<CoefficientStream> scratch;
   struct GiveBackLargeScratch {
     std::vector<CoefficientStream>& streams;
@@ -334,7 +389,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       if (scratch_bytes(streams) > kKeptScratchBytes) std::vector<CoefficientStream>().swap(streams);
     }
   } give_back{scratch};
-  SegmentDecoder decoder{plan, layout, K, values, mean_step, basis_steps.data(), scratch, &segment};
+  SegmentDecoder decoder{plan, layout, K, info->row_fit, values, mean_step, basis_steps.data(), scratch, &segment};
   try {
     segment.mean.resize(values);
     segment.basis.resize(values * K);
@@ -344,7 +399,7 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       CoefficientStream& stream = decoder.streams[s];
       stream.out_of_memory = false;
       stream.decoder.reset(stream_bytes[s]);
-      stream.columns = layout.columns(s, K);
+      stream.columns = layout.columns(s);
       stream.values.assign(size_t(V) * stream.columns, 0);
       stream.magnitudes.assign(size_t(V) * stream.columns, 0);
       stream.predictions.resize(stream.columns);
@@ -352,10 +407,12 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       stream.sign_contexts.resize(stream.columns);
       stream.weights.resize(stream.columns);
       stream.shifts.resize(stream.columns);
+      stream.fit_weights.resize(stream.columns);
       for (uint32_t i = 0; i < stream.columns; ++i) {
         const uint8_t c = coding[layout.coefficient_of(s, i)];
         stream.weights[i] = c & 7;
         stream.shifts[i] = c >> 3;
+        stream.fit_weights[i] = geometry::RowFit::weight_of_scale(fit_scales[layout.coefficient_of(s, i)]);
       }
     }
   } catch (const std::bad_alloc&) {
@@ -402,7 +459,8 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
     for (uint32_t s = 0; s < S; ++s) {
       const CoefficientStream& stream = decoder.streams[s];
       const int32_t* q = stream.values.data() + size_t(v) * stream.columns;
-      for (uint32_t i = 0; i < stream.columns; ++i) out[i * S + s] = geometry::dequantize(q[i], coefficient_step);
+      float* block = out + layout.first[s];
+      for (uint32_t i = 0; i < stream.columns; ++i) block[i] = geometry::dequantize(q[i], coefficient_step);
     }
   }
   return segment;

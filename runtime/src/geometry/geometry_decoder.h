@@ -43,6 +43,7 @@ struct GeometryHeaderInfo {
   uint32_t frame_count = 0;
   uint32_t basis_count = 0;
   uint32_t stream_count = 0;
+  bool row_fit = true;  // parallelogram predictions refined by the row fit (geometry/row_fit.h)
 };
 Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, const GeometryLimits& limits = {});
 

@@ -2,7 +2,8 @@
 //
 // Layout (little endian):
 //   0  'C' 'D' 'Y' 'G'            magic
-//   4  u8 version (5), u8 stream count S (1..kMaxStreams), 2 bytes 0
+//   4  u8 version (6), u8 stream count S (1..kMaxStreams), u8 flags (bit 0: kFlagRowFit, the
+//      others 0), u8 0
 //   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
 //  12  u32 frame_count F           (>= 1)
 //  16  u32 basis_count K           (<= min(V, 3F))
@@ -11,14 +12,20 @@
 //  28  K x f32 basis_step[k]       (the basis has unit RMS per frame: |b_k|^2 = F)
 //  28 + 4K: K x u8 coding[k]    (parallelogram weight of coefficient k in bits 0-2, <= 4, see
 //                                 vertex_prediction.h; its residual shift in bits 3-7, <= 24)
-//  28 + 5K: (S - 1) x u32: the byte sizes of streams 0 .. S-2 (the last one takes the rest)
-//  28 + 5K + 4(S - 1): S independent range coded streams. Stream s holds
+//  28 + 5K: K x u16 fit_scale[k]  (>= 1: the typical residual magnitude of coefficient k in
+//                                 sixteenths of a step, the row fit's weight, row_fit.h)
+//  28 + 7K: (S - 1) x u32: the first coefficients of streams 1 .. S-1 (StreamLayout::first,
+//                                 increasing, within (0, K))
+//  28 + 7K + 4(S - 1): (S - 1) x u32: the byte sizes of streams 0 .. S-2 (the last one takes the
+//                                 rest)
+//  28 + 7K + 8(S - 1): S independent range coded streams. Stream s holds
 //     the temporal vectors j = s, s + S, ... (j = 0 the mean, j = k + 1 basis k), each: temporal
 //        predictor (2 bits), 5-bit shift, then 3F residuals (residual_coding.h, one fresh model);
-//     then the coefficients k = s, s + S, ...: rows in VertexPredictionPlan order, the stream's
+//     then the coefficients of its block (StreamLayout): rows in VertexPredictionPlan order, the stream's
 //        residuals of each row (residual_coding.h), the model chosen by (prediction context, k),
 //        its context by the neighbourhood activity and by the row's earlier residuals *in this
-//        stream* (StreamLayout).
+//        stream* (StreamLayout). With kFlagRowFit, a parallelogram row's prediction is refined by
+//        the row fit over its earlier coefficients in this stream (row_fit.h).
 // The streams share nothing (models, contexts, bytes): a decoder may run them on several threads.
 // All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step.
 #pragma once
@@ -33,22 +40,41 @@
 namespace coddyac::geometry {
 
 inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
-inline constexpr uint8_t kVersion = 5;  // 5: the coder's adaptation rates 1/8 and 1/64
+inline constexpr uint8_t kVersion = 6;  // 6: the row fit (5: the coder's adaptation rates 1/8 and 1/64)
 inline constexpr size_t kFixedHeaderBytes = 28;
+// Header flag: parallelogram predictions are refined by the row fit (row_fit.h).
+inline constexpr uint8_t kFlagRowFit = 1;
 inline constexpr uint32_t kMaxStreams = 4;
 inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams) {
-  return kFixedHeaderBytes + 5 * size_t(basis_count) + 4 * size_t(streams - 1);
+  return kFixedHeaderBytes + 7 * size_t(basis_count) + 8 * size_t(streams - 1);
+}
+inline constexpr size_t fit_scales_offset(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
+inline constexpr size_t stream_blocks_offset(uint32_t basis_count) { return kFixedHeaderBytes + 7 * size_t(basis_count); }
+inline constexpr size_t stream_sizes_offset(uint32_t basis_count, uint32_t streams) {
+  return stream_blocks_offset(basis_count) + 4 * size_t(streams - 1);
 }
 
-// Which stream codes what: coefficient k is column k / S of stream k % S; temporal vector j
-// (0 the mean, k + 1 basis k) is in stream j % S.
+// Which stream codes what: the coefficients in S contiguous blocks, stream s coding k in
+// [first[s], first[s + 1]) as its columns 0, 1, ... (contiguous, so that a row's fit learns from
+// every earlier coefficient of its block); temporal vector j (0 the mean, k + 1 basis k) in
+// stream j % S.
 struct StreamLayout {
-  uint32_t streams = 1;  // S, 1..kMaxStreams
-  uint32_t stream_of_coefficient(uint32_t k) const { return k % streams; }
-  uint32_t column_of_coefficient(uint32_t k) const { return k / streams; }
-  uint32_t coefficient_of(uint32_t stream, uint32_t column) const { return column * streams + stream; }
-  // Coefficients (columns) in stream s when there are K.
-  uint32_t columns(uint32_t stream, uint32_t K) const { return K > stream ? (K - stream + streams - 1) / streams : 0; }
+  uint32_t streams = 1;                   // S, 1..kMaxStreams
+  uint32_t first[kMaxStreams + 1] = {};   // first[0] = 0, first[S] = K, increasing
+
+  static StreamLayout single(uint32_t K) {
+    StreamLayout layout;
+    layout.first[1] = K;
+    return layout;
+  }
+  uint32_t stream_of_coefficient(uint32_t k) const {
+    uint32_t s = 0;
+    while (s + 1 < streams && k >= first[s + 1]) ++s;
+    return s;
+  }
+  uint32_t column_of_coefficient(uint32_t k) const { return k - first[stream_of_coefficient(k)]; }
+  uint32_t coefficient_of(uint32_t stream, uint32_t column) const { return first[stream] + column; }
+  uint32_t columns(uint32_t stream) const { return first[stream + 1] - first[stream]; }
   uint32_t stream_of_temporal(uint32_t j) const { return j % streams; }
 };
 // Quantized values stay within +-2^28. Coefficient predictions (at most three terms) stay within
@@ -84,6 +110,11 @@ inline float dequantize(int32_t q, float step) { return float(q) * step; }
 inline void write_u32(uint8_t* out, uint32_t v) {
   for (int i = 0; i < 4; ++i) out[i] = uint8_t(v >> (8 * i));
 }
+inline void write_u16(uint8_t* out, uint16_t v) {
+  out[0] = uint8_t(v);
+  out[1] = uint8_t(v >> 8);
+}
+inline uint16_t read_u16(const uint8_t* in) { return uint16_t(in[0] | (in[1] << 8)); }
 inline uint32_t read_u32(const uint8_t* in) {
   return uint32_t(in[0]) | (uint32_t(in[1]) << 8) | (uint32_t(in[2]) << 16) | (uint32_t(in[3]) << 24);
 }

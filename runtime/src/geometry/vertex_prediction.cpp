@@ -138,6 +138,7 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
   auto code = [&](uint32_t row) {
     VertexPrediction entry;
     entry.row = row;
+    entry.regressors = uint32_t(plan.regressor_rows.size());
     uint32_t found = 0, pair_a = kNone, pair_b = kNone, neighbour = kNone;
     for (const uint32_t* t = row_triangles.begin(row); t != row_triangles.end(row); ++t) {
       for (int i = 0; i < 3; ++i) {
@@ -151,6 +152,12 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
         const uint32_t z = opposite.across(x, y, self);
         if (z == kNone || !known[row_of[z]] || row_of[z] == row || found == kMaxParallelograms) continue;
         const uint32_t triple[3] = {row_of[x], row_of[y], row_of[z]};
+        // The row fit's regressors: the parallelograms' first distinct rows.
+        for (uint32_t r : triple)
+          if (plan.regressor_rows.size() - entry.regressors < RowFit::kMaxRegressors &&
+              std::find(plan.regressor_rows.begin() + entry.regressors, plan.regressor_rows.end(), r) ==
+                  plan.regressor_rows.end())
+            plan.regressor_rows.push_back(r);
         if (found == 0) {
           for (int j = 0; j < 3; ++j) entry.ref[j] = triple[j];
           entry.more = uint32_t(plan.more_refs.size());
@@ -163,6 +170,7 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     if (found > 0) {
       entry.kind = PredictorKind::parallelogram;
       entry.parallelograms = found;
+      entry.regressor_count = uint32_t(plan.regressor_rows.size()) - entry.regressors;
     } else if (pair_a != kNone) {
       entry.kind = PredictorKind::midpoint;
       entry.ref[0] = pair_a;

@@ -14,6 +14,8 @@
 #include <coddyac/connectivity.h>
 #include <coddyac/result.h>
 
+#include "geometry/row_fit.h"
+
 #include <cstdint>
 #include <vector>
 
@@ -37,12 +39,18 @@ struct VertexPrediction {
   uint32_t parallelograms = 1;
   uint32_t ref[3] = {0, 0, 0};  // rows coded earlier in the plan
   uint32_t more = 0;
+  // parallelogram only: the row fit's regressors (row_fit.h), the first distinct rows its
+  // parallelograms name (at most RowFit::kMaxRegressors):
+  // VertexPredictionPlan::regressor_rows[regressors ... regressors + regressor_count).
+  uint32_t regressors = 0;
+  uint32_t regressor_count = 0;
 };
 
 struct VertexPredictionPlan {
   uint32_t row_count = 0;                // = connectivity.input_vertex_count
   std::vector<VertexPrediction> entries;  // row_count entries, every row exactly once
   std::vector<uint32_t> more_refs;        // further parallelogram triples, rows coded earlier
+  std::vector<uint32_t> regressor_rows;   // see VertexPrediction::regressors
 };
 
 // Builds the plan. Fails (invalid_argument) on a connectivity that breaks its own contract:

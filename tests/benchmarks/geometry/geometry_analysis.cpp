@@ -121,8 +121,9 @@ int main(int argc, char** argv) {
   std::printf("%s at %.2f%%: K %u D %.3e Q %.3e bytes %zu\n", name.c_str(), target, K, D, Q, result->bytes.size());
   TrajectoryPca pca = compute_trajectory_pca(frames, K, 2);
   auto plan = geometry::build_vertex_prediction(*conn);
-  auto basis = quantize_basis(pca, K, Q);
-  auto coefficients = quantize_coefficients(pca, K, D, *plan);
+  auto segment = quantize_segment(pca, K, D, Q, *plan);
+  const QuantizedBasis* basis = &segment->basis;
+  const QuantizedCoefficients* coefficients = &segment->coefficients;
   QuantizedCoefficients none = *coefficients;
   std::fill(none.values.begin(), none.values.end(), 0);
   size_t only_basis = write_segment(pca, *basis, none, *plan).size();

@@ -44,6 +44,9 @@ struct GeometryEncodeResult {
 
 struct GeometryEncodeOptions {
   uint32_t threads = 1;  // output is byte-identical whatever the thread count
+  // Refine each parallelogram prediction by a per-row least-squares fit (the smallest files: 5 to
+  // 15 % smaller on the shared sequences). Off, decoding is 1.2 to 2.5 times faster.
+  bool row_fit = true;
 };
 
 // Explicit rate: encodes with the given parameters and measures the error by decoding.

@@ -1,0 +1,72 @@
+// The row fit (runtime/src/geometry/row_fit.h): what it learns, and that hostile values stay safe.
+#include "geometry/row_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace coddyac {
+namespace {
+
+using geometry::RowFit;
+
+// Residuals that are an exact linear function of the regressors: after a few coefficients the
+// fit predicts the next ones to within rounding, also after thousands (the weights' rescaling).
+TEST(RowFit, LearnsALinearRelationAndKeepsItOverLongRows) {
+  constexpr int kN = 4;
+  const double delta[kN] = {0.25, -0.5, 0.125, 0.75};
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int32_t> value(-5000, 5000);
+  RowFit fit;
+  fit.reset<kN>();
+  const double weight = RowFit::weight_of_scale(16 * 20);
+  int exact = 0, late = 0;
+  for (uint32_t column = 0; column < 3000; ++column) {
+    double x[kN];
+    double truth = 0.0;
+    for (int i = 0; i < kN; ++i) truth += delta[i] * (x[i] = double(value(rng)));
+    const int64_t residual = std::llround(truth);
+    if (column >= 16) {
+      ++late;
+      fit.solve<kN>();
+      exact += std::llabs(fit.refine<kN>(0, x) - residual) <= 1;
+    }
+    fit.add<kN>(x, residual, weight);
+  }
+  EXPECT_EQ(exact, late);
+}
+
+// Before any coefficient the fit is zero: the prediction is the prior.
+TEST(RowFit, StartsAtThePrior) {
+  RowFit fit;
+  fit.reset<5>();
+  const double x[5] = {1e6, -2e6, 3e6, 4, 5};
+  fit.solve<5>();
+  EXPECT_EQ(fit.refine<5>(1234, x), 1234);
+}
+
+// Extreme values (the largest a decoder accepts, the heaviest weight) and degenerate ones (all
+// regressors zero or equal) never leave the value range, whatever the fit does.
+TEST(RowFit, HostileValuesStayInRange) {
+  const double big = double(RowFit::kValueLimit);
+  RowFit fit;
+  fit.reset<3>();
+  std::mt19937 rng(9);
+  for (int step = 0; step < 500; ++step) {
+    double x[3];
+    for (double& v : x) v = (rng() & 1) ? big : (rng() & 1) ? -big : 0.0;
+    if (step % 7 == 0) x[0] = x[1] = x[2];
+    const int64_t residual = (rng() & 1) ? (int64_t(1) << 30) : -(int64_t(1) << 30);
+    if (RowFit::refit_before(uint32_t(step))) fit.solve<3>();
+    for (int64_t prior : {int64_t(0), RowFit::kValueLimit, -RowFit::kValueLimit}) {
+      const int64_t p = fit.refine<3>(prior, x);
+      ASSERT_LE(p, RowFit::kValueLimit);
+      ASSERT_GE(p, -RowFit::kValueLimit);
+    }
+    fit.add<3>(x, residual, RowFit::weight_of_scale(1));
+  }
+}
+
+}  // namespace
+}  // namespace coddyac
