@@ -37,11 +37,13 @@ constexpr const char* kUsage =
     "  --stats FILE.json    write statistics (sizes, rates, measured error)\n"
     "  --dump-frames FILE   write the input frames: float32 LE, frames x source vertices x 3\n"
     "  --threads N          worker threads (output is identical for any N; default 1)\n"
+    "  --fast-decode        no per-row prediction fit: decodes 1.2-2.5x faster, 5-15% larger\n"
     "  --quiet              no progress bar\n";
 
 struct Arguments {
   std::string input, output, stats, dump_frames;
   bool have_error = false, have_bases = false, have_coef = false, have_basis = false, quiet = false;
+  bool fast_decode = false;
   double error = 0.2;
   cooker::GeometryParams params;
   uint32_t segment_frames = 0, threads = 1;
@@ -114,6 +116,8 @@ std::string parse_arguments(int argc, char** argv, Arguments& a) {
       }
     } else if (arg == "--quiet" || arg == "-q") {
       a.quiet = true;
+    } else if (arg == "--fast-decode") {
+      a.fast_decode = true;
     } else if (!arg.empty() && arg[0] != '-' && a.input.empty()) {
       a.input = arg;
     } else {
@@ -235,6 +239,7 @@ int main(int argc, char** argv) {
   options.parameters = a.params;
   options.segment_frames = a.segment_frames;
   options.threads = a.threads;
+  options.row_fit = !a.fast_decode;
   options.progress = [&](const char* stage, uint32_t done, uint32_t total) { bar.update(stage, done, total); };
   auto cooked = cooker::cook_animation(*animation, options);
   bar.finish();

@@ -122,6 +122,7 @@ Result<void> encode_segments(const SourceAnimation& animation, const PreparedMes
   stats.bytes_geometry = 0;
   GeometryEncodeOptions geometry_options;
   geometry_options.threads = std::max(1u, options.threads);
+  geometry_options.row_fit = options.row_fit;
   // The error is promised over the source vertices: a welded vertex counts as many times as the
   // source vertices it stands for (UV seams), so the encoder meets the target where it is measured.
   std::vector<float> weights(mesh.vertex_count, 0.0f);

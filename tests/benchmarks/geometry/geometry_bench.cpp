@@ -86,6 +86,7 @@ double thread_seconds() {
 }
 
 int g_decode_reps = 7;
+bool g_row_fit = true;  // --fast-decode: false
 
 void run(const Sequence& seq, const std::vector<double>& targets) {
   auto real = edgebreaker_connectivity(seq.triangles, seq.vertex_count);
@@ -107,6 +108,7 @@ void run(const Sequence& seq, const std::vector<double>& targets) {
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
     cooker::GeometryEncodeOptions options;
     options.threads = 2;
+    options.row_fit = g_row_fit;
     auto encoded = cooker::encode_geometry_for_error(frames, connectivity, target, options);
     double encode_s = seconds_since(start);
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
@@ -182,7 +184,8 @@ Sequence generated_sheet(uint32_t width, uint32_t height, uint32_t frame_count) 
 
 }  // namespace
 
-// Usage: geometry_bench [--targets=0.1,0.2,...] [--decode-reps=7] [names...]; names: chickenCrossing pcow
+// Usage: geometry_bench [--targets=0.1,0.2,...] [--decode-reps=7] [--fast-decode] [names...];
+// --fast-decode: without the row fit (GeometryEncodeOptions::row_fit). Names: chickenCrossing pcow
 // horse-gallop generated (default: all four), generated16k and generated36k (cook-time sizes, only
 // when named).
 int main(int argc, char** argv) {
@@ -190,6 +193,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
+    if (arg == "--fast-decode") {
+      g_row_fit = false;
+      continue;
+    }
     if (arg.rfind("--decode-reps=", 0) == 0) {  // more runs of the decode, for profiling
       g_decode_reps = std::max(1, std::stoi(arg.substr(14)));
       continue;
