@@ -239,7 +239,7 @@ int main(int argc, char** argv) {
   options.parameters = a.params;
   options.segment_frames = a.segment_frames;
   options.threads = a.threads;
-  options.row_fit = !a.fast_decode;
+  options.row_fit = a.fast_decode ? cooker::RowFit::never : cooker::RowFit::where_it_pays;
   options.progress = [&](const char* stage, uint32_t done, uint32_t total) { bar.update(stage, done, total); };
   auto cooked = cooker::cook_animation(*animation, options);
   bar.finish();

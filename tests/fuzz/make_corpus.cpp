@@ -123,6 +123,29 @@ void geometry_seeds() {
     }
     write_seed("geometry", c.name, encoded->bytes);
   }
+  // The row fit's decoding path: an irregular rest shape (every vertex moved within its cell),
+  // coded with the fit.
+  std::vector<float> positions;
+  const uint32_t frames = 16;
+  for (uint32_t f = 0; f < frames; ++f)
+    for (uint32_t v = 0; v < mesh.vertex_count; ++v) {
+      const float x = float(v % 4) + 0.3f * std::sin(float(v * 7 + 1)), y = float(v / 4) + 0.3f * std::cos(float(v * 5 + 2));
+      const float t = 0.2f * float(f);
+      positions.insert(positions.end(), {x + 0.2f * std::sin(0.4f * y + t), y + 0.2f * std::cos(0.5f * x - t),
+                                         std::sin(0.5f * x + t) * std::cos(0.4f * y - t)});
+    }
+  cooker::SegmentFrames irregular{mesh.vertex_count, frames, positions};
+  cooker::GeometryEncodeOptions with_fit;
+  with_fit.row_fit = cooker::RowFit::always;
+  auto encoded =
+      cooker::encode_geometry(irregular, *connectivity, cooker::GeometryParams{6, 1.0 / 16384, 1.0 / 16384}, with_fit);
+  if (!encoded) return fail("geometry k6_f16_row_fit", encoded.error());
+  if (encoded->bytes.size() < 7 || encoded->bytes[6] != 1) {
+    std::fprintf(stderr, "coddyac_fuzz_corpus: geometry k6_f16_row_fit: coded without the row fit\n");
+    ++g_failures;
+    return;
+  }
+  write_seed("geometry", "k6_f16_row_fit", encoded->bytes);
 }
 
 // glTF seeds, self-contained (GLB, or .gltf with data URIs) since the fuzzer writes one file.

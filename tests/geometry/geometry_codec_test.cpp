@@ -399,7 +399,7 @@ TEST(GeometryCodec, TheEncoderKeepsTheRowFitOnlyWhereItPays) {
   for (bool irregular : {false, true}) {
     Fixture fx = irregular ? make_irregular_fixture(30, 24, 16) : make_fixture(30, 24, 16);
     cooker::GeometryEncodeOptions with_fit, without_fit;
-    without_fit.row_fit = false;
+    without_fit.row_fit = cooker::RowFit::never;
     auto a = cooker::encode_geometry_for_error(fx.view(), fx.connectivity, 0.2, with_fit);
     auto b = cooker::encode_geometry_for_error(fx.view(), fx.connectivity, 0.2, without_fit);
     ASSERT_TRUE(a && b);
@@ -408,6 +408,13 @@ TEST(GeometryCodec, TheEncoderKeepsTheRowFitOnlyWhereItPays) {
     EXPECT_EQ(a->bytes[6], irregular ? geometry::kFlagRowFit : 0) << (irregular ? "irregular" : "regular");
     EXPECT_EQ(b->bytes[6], 0);
   }
+  // RowFit::always keeps it even where it costs.
+  Fixture fx = make_fixture(30, 24, 16);
+  cooker::GeometryEncodeOptions always;
+  always.row_fit = cooker::RowFit::always;
+  auto forced = cooker::encode_geometry(fx.view(), fx.connectivity, {8, 1.0 / 3000, 1.0 / 3000}, always);
+  ASSERT_TRUE(forced);
+  EXPECT_EQ(forced->bytes[6], geometry::kFlagRowFit);
 }
 
 TEST(GeometryCodec, CutCopiesAndIsolatedVerticesDecodeToTheirRows) {

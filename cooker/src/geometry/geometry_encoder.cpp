@@ -133,10 +133,10 @@ Result<GeometryEncodeResult> encode_geometry(const SegmentFrames& frames, const 
   if (!plan) return plan.error();
   const TrajectoryPca pca = compute_trajectory_pca(frames, basis_count, options.threads);
   const uint32_t K = std::min(basis_count, pca.component_count());
-  // With the row fit allowed, the smaller of with and without it (see encode_geometry_for_error).
+  // RowFit::where_it_pays: the smaller of with and without it.
   std::vector<uint8_t> bytes;
   for (bool row_fit : {false, true}) {
-    if (row_fit && !options.row_fit) break;
+    if (row_fit ? options.row_fit == RowFit::never : options.row_fit == RowFit::always) continue;
     auto quantized = quantize_segment(pca, K, params.coefficient_step, params.basis_step, *plan, row_fit);
     if (!quantized) return quantized.error();
     std::vector<uint8_t> written = write_segment(pca, quantized->basis, quantized->coefficients, *plan);

@@ -173,7 +173,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   const uint32_t max_bases = GeometryLimits{}.max_bases;
   const TrajectoryPca pca =
       compute_trajectory_pca(frames, max_bases, threads, budget * kBudgetShare * 0.5, 1.5);
-  const Search with_fit(pca, *plan, budget, options.row_fit), without_fit(pca, *plan, budget, false);
+  const Search with_fit(pca, *plan, budget, options.row_fit != RowFit::never), without_fit(pca, *plan, budget, false);
   const Search* search = &with_fit;
 
   const uint32_t available = pca.component_count();
@@ -210,7 +210,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
     }
     // The row fit pays where the mesh is irregular; on near-ideal parallelograms with noisy
     // coefficients it can cost. Decided on the middle of the scan, coded both ways (in parallel).
-    if (options.row_fit) {
+    if (options.row_fit == RowFit::where_it_pays) {
       const uint32_t k = ks[points / 2];
       Candidate both[2];
       parallel_for(2, threads, [&](size_t i) { both[i] = (i ? without_fit : with_fit).evaluate(k, 1.0); });

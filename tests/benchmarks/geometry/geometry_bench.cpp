@@ -86,7 +86,7 @@ double thread_seconds() {
 }
 
 int g_decode_reps = 7;
-bool g_row_fit = true;  // --fast-decode: false
+cooker::RowFit g_row_fit = cooker::RowFit::where_it_pays;  // --fast-decode: never
 
 void run(const Sequence& seq, const std::vector<double>& targets) {
   auto real = edgebreaker_connectivity(seq.triangles, seq.vertex_count);
@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--fast-decode") {
-      g_row_fit = false;
+      g_row_fit = cooker::RowFit::never;
       continue;
     }
     if (arg.rfind("--decode-reps=", 0) == 0) {  // more runs of the decode, for profiling

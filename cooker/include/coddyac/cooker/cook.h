@@ -21,7 +21,7 @@ struct CookOptions {
   GeometryParams parameters;          // used when explicit_parameters
   uint32_t segment_frames = 0;        // frames per segment (0: one segment per clip)
   uint32_t threads = 1;
-  bool row_fit = true;  // GeometryEncodeOptions::row_fit
+  RowFit row_fit = RowFit::where_it_pays;  // GeometryEncodeOptions::row_fit
   // Called as work progresses: stage name, steps done, steps in the stage. May be empty.
   std::function<void(const char*, uint32_t, uint32_t)> progress;
 };

@@ -42,11 +42,17 @@ struct GeometryEncodeResult {
   double max_error = 0.0;          // largest vertex displacement, in model units
 };
 
+// The row fit refines each parallelogram prediction by a per-row least-squares fit: 5 to 15 %
+// smaller files on the shared sequences, decoding 1.2 to 2.5 times slower.
+enum class RowFit : uint8_t {
+  where_it_pays,  // the encoder codes a segment both ways (one candidate) and keeps the smaller
+  always,
+  never,          // the fastest decoding
+};
+
 struct GeometryEncodeOptions {
   uint32_t threads = 1;  // output is byte-identical whatever the thread count
-  // Refine each parallelogram prediction by a per-row least-squares fit (the smallest files: 5 to
-  // 15 % smaller on the shared sequences). Off, decoding is 1.2 to 2.5 times faster.
-  bool row_fit = true;
+  RowFit row_fit = RowFit::where_it_pays;
 };
 
 // Explicit rate: encodes with the given parameters and measures the error by decoding.
