@@ -12,7 +12,7 @@ namespace {
 using geometry::RowFit;
 
 // Residuals that are an exact linear function of the regressors: after a few coefficients the
-// fit predicts the next ones to within rounding, also after thousands (the weights' rescaling).
+// fit predicts the next ones to within rounding, also after thousands.
 TEST(RowFit, LearnsALinearRelationAndKeepsItOverLongRows) {
   constexpr int kN = 4;
   const double delta[kN] = {0.25, -0.5, 0.125, 0.75};
@@ -29,7 +29,36 @@ TEST(RowFit, LearnsALinearRelationAndKeepsItOverLongRows) {
     const int64_t residual = std::llround(truth);
     if (column >= 16) {
       ++late;
-      fit.solve<kN>();
+      exact += std::llabs(fit.refine<kN>(0, x) - residual) <= 1;
+    }
+    fit.add<kN>(x, residual, weight);
+  }
+  EXPECT_EQ(exact, late);
+}
+
+// Regressors that stay equal (neighbours with the same values) excite one direction only; with
+// forgetting, P grows along the others. Unbounded, it would overflow after some thousands of
+// coefficients and freeze the fit. Bounded, the fit still learns a relation along the other
+// directions when they come, after 10,000 coefficients of equal regressors.
+TEST(RowFit, LearnsNewDirectionsAfterALongStretchOfEqualRegressors) {
+  constexpr int kN = 3;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int32_t> value(-5000, 5000);
+  RowFit fit;
+  fit.reset<kN>();
+  const double weight = RowFit::weight_of_scale(16 * 4);
+  for (uint32_t column = 0; column < 10000; ++column) {
+    const double v = double(value(rng));
+    const double x[kN] = {v, v, v};
+    fit.add<kN>(x, std::llround(0.75 * v), weight);  // delta . (1, 1, 1) = 0.75
+  }
+  // Now all three vary: delta = (0.5, 0, 0.25) agrees with the stretch along (1, 1, 1).
+  int exact = 0, late = 0;
+  for (uint32_t column = 0; column < 200; ++column) {
+    const double x[kN] = {double(value(rng)), double(value(rng)), double(value(rng))};
+    const int64_t residual = std::llround(0.5 * x[0] + 0.25 * x[2]);
+    if (column >= 50) {
+      ++late;
       exact += std::llabs(fit.refine<kN>(0, x) - residual) <= 1;
     }
     fit.add<kN>(x, residual, weight);
@@ -42,7 +71,6 @@ TEST(RowFit, StartsAtThePrior) {
   RowFit fit;
   fit.reset<5>();
   const double x[5] = {1e6, -2e6, 3e6, 4, 5};
-  fit.solve<5>();
   EXPECT_EQ(fit.refine<5>(1234, x), 1234);
 }
 
@@ -58,7 +86,6 @@ TEST(RowFit, HostileValuesStayInRange) {
     for (double& v : x) v = (rng() & 1) ? big : (rng() & 1) ? -big : 0.0;
     if (step % 7 == 0) x[0] = x[1] = x[2];
     const int64_t residual = (rng() & 1) ? (int64_t(1) << 30) : -(int64_t(1) << 30);
-    if (RowFit::refit_before(uint32_t(step))) fit.solve<3>();
     for (int64_t prior : {int64_t(0), RowFit::kValueLimit, -RowFit::kValueLimit}) {
       const int64_t p = fit.refine<3>(prior, x);
       ASSERT_LE(p, RowFit::kValueLimit);

@@ -240,9 +240,7 @@ class RowPredictor {
       stream_ = layout_.stream_of_coefficient(k);
       const uint32_t* regressors = &plan_.regressor_rows[entry_.regressors];
       for (int j = 0; j < kN; ++j) x_[j] = double(values_[size_t(regressors[j]) * K_ + k]);
-      geometry::RowFit& fit = fits_[stream_];
-      if (geometry::RowFit::refit_before(k - layout_.first[stream_])) fit.template solve<kN>();
-      return fit.template refine<kN>(prior_, x_);
+      return fits_[stream_].template refine<kN>(prior_, x_);
     }
   }
   // The value chosen for the coefficient of the last predict().

@@ -130,7 +130,6 @@ template <uint32_t N, int kFit>
     double x[kFit > 0 ? kFit : 1];
     if constexpr (kFit > 0) {
       for (int j = 0; j < kFit; ++j) x[j] = double(regressors[j][i]);
-      if (geometry::RowFit::refit_before(i)) fit.solve<kFit>();
       prediction = fit.refine<kFit>(prior, x);
     }
     const int shift = shifts[i];
