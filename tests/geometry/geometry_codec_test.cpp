@@ -481,7 +481,7 @@ TEST(GeometryCodec, ReconstructWithFewerBasesIsTheTruncatedSum) {
 }
 
 TEST(GeometryCodec, ReconstructFramesEqualsFrameByFrame) {
-  // The batch reconstruction (vertex blocks of 64, coefficients transposed) gives the positions
+  // The batch reconstruction (vertex blocks of 32 or 64, coefficients transposed) gives the positions
   // reconstruct_frame gives, up to float summation order: for vertex counts around the block size,
   // K below and above a vector width, a basis limit, and runs of frames that start mid-segment.
   for (auto [width, height, K] : {std::tuple{9u, 7u, 5u}, std::tuple{13u, 10u, 21u}, std::tuple{8u, 8u, 40u}}) {
@@ -495,11 +495,23 @@ TEST(GeometryCodec, ReconstructFramesEqualsFrameByFrame) {
       for (auto [first, count] : {std::pair{0u, 30u}, std::pair{7u, 11u}, std::pair{29u, 1u}}) {
         std::vector<float> batch(size_t(count) * V * 3, -1.0f), single(size_t(V) * 3);
         ASSERT_TRUE(decoded->reconstruct_frames(first, count, batch, limit));
+        // Every kernel this CPU has (the default above is the widest of them).
+        std::vector<std::vector<float>> by_kernel;
+        for (auto kernel : {geometry::ReconstructKernel::avx2, geometry::ReconstructKernel::avx512}) {
+          if (!geometry::reconstruct_kernel_available(kernel)) continue;
+          by_kernel.emplace_back(batch.size(), -1.0f);
+          geometry::reconstruct_frames(*decoded, first, count, by_kernel.back(), limit, kernel);
+        }
         for (uint32_t f = 0; f < count; ++f) {
           decoded->reconstruct_frame(first + f, single, limit);
-          for (size_t i = 0; i < single.size(); ++i)
-            ASSERT_NEAR(batch[size_t(f) * V * 3 + i], single[i], 1e-5f * (1.0f + std::fabs(single[i])))
+          for (size_t i = 0; i < single.size(); ++i) {
+            const float tolerance = 1e-5f * (1.0f + std::fabs(single[i]));
+            ASSERT_NEAR(batch[size_t(f) * V * 3 + i], single[i], tolerance)
                 << "K " << K << " limit " << limit << " frame " << first + f << " value " << i;
+            for (const std::vector<float>& other : by_kernel)
+              ASSERT_NEAR(other[size_t(f) * V * 3 + i], single[i], tolerance)
+                  << "kernel " << &other - by_kernel.data() << " K " << K << " frame " << first + f;
+          }
         }
       }
     }

@@ -103,7 +103,7 @@ void reconstruct_rows(const float* coefficients, uint32_t K, uint32_t used, cons
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
-#define CODDYAC_RECONSTRUCT_AVX512 1
+#define CODDYAC_RECONSTRUCT_X86 1
 
 // Sixteen vectors to the vector of their sixteen horizontal sums (lane p = sum of v[p]): a
 // transpose-and-add tree, 46 instructions for 16 sums instead of ~4 each.
@@ -219,9 +219,53 @@ __attribute__((target("avx512f"))) void reconstruct_block_frames_avx512(
   }
 }
 
-bool reconstruct_frames_avx512(const DecodedSegment& s, uint32_t first, uint32_t count, uint32_t used, float* out) {
-  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
-  if (!has_avx512) return false;
+// The AVX2 + FMA form of the same: 8 lanes and 16 registers, so blocks of 32 vertices (12
+// accumulators, 3 broadcasts, 1 load). The axes are interleaved through a small buffer.
+constexpr uint32_t kBlockAvx2 = 32;
+
+__attribute__((target("avx2,fma"))) void reconstruct_block_frames_avx2(
+    const float* transposed, uint32_t used, const float* frame_basis, const float* frame_means, uint32_t count,
+    uint32_t vertices, size_t frame_stride, float* out) {
+  alignas(32) float axes[3][kBlockAvx2];
+  for (uint32_t f = 0; f < count; ++f) {
+    const float* bx = frame_basis + size_t(f) * 3 * used;
+    const float* by = bx + used;
+    const float* bz = by + used;
+    __m256 acc[12];
+    for (int g = 0; g < 4; ++g) {
+      acc[3 * g] = _mm256_set1_ps(frame_means[3 * f]);
+      acc[3 * g + 1] = _mm256_set1_ps(frame_means[3 * f + 1]);
+      acc[3 * g + 2] = _mm256_set1_ps(frame_means[3 * f + 2]);
+    }
+    const float* c = transposed;
+    for (uint32_t k = 0; k < used; ++k, c += kBlockAvx2) {
+      const __m256 px = _mm256_broadcast_ss(bx + k), py = _mm256_broadcast_ss(by + k), pz = _mm256_broadcast_ss(bz + k);
+      for (int g = 0; g < 4; ++g) {
+        const __m256 a = _mm256_load_ps(c + 8 * g);
+        acc[3 * g] = _mm256_fmadd_ps(a, px, acc[3 * g]);
+        acc[3 * g + 1] = _mm256_fmadd_ps(a, py, acc[3 * g + 1]);
+        acc[3 * g + 2] = _mm256_fmadd_ps(a, pz, acc[3 * g + 2]);
+      }
+    }
+    for (int g = 0; g < 4; ++g)
+      for (int axis = 0; axis < 3; ++axis) _mm256_store_ps(&axes[axis][8 * g], acc[3 * g + axis]);
+    float* o = out + f * frame_stride;
+    for (uint32_t i = 0; i < vertices; ++i) {
+      o[3 * i] = axes[0][i];
+      o[3 * i + 1] = axes[1][i];
+      o[3 * i + 2] = axes[2][i];
+    }
+  }
+}
+
+using BlockKernel = void (*)(const float* transposed, uint32_t used, const float* frame_basis,
+                             const float* frame_means, uint32_t count, uint32_t vertices, size_t frame_stride,
+                             float* out);
+
+// Frames [first, first + count) by a block kernel: the frames' basis values gathered per axis,
+// then vertex block by vertex block, the block's coefficients transposed into k-major lanes.
+void reconstruct_frames_blocked(const DecodedSegment& s, uint32_t first, uint32_t count, uint32_t used, float* out,
+                                uint32_t block, BlockKernel kernel) {
   const uint32_t K = s.basis_count, V = s.vertex_count;
   const size_t values = size_t(s.frame_count) * 3;
   thread_local std::vector<float> frame_basis, frame_means, transposed_storage;
@@ -233,22 +277,30 @@ bool reconstruct_frames_avx512(const DecodedSegment& s, uint32_t first, uint32_t
       for (uint32_t a = 0; a < 3; ++a) b[a * used + k] = s.basis[size_t(k) * values + 3 * size_t(first + f) + a];
     for (uint32_t a = 0; a < 3; ++a) frame_means[3 * size_t(f) + a] = s.mean[3 * size_t(first + f) + a];
   }
-  transposed_storage.resize(size_t(used) * kBlock + 16);
+  transposed_storage.resize(size_t(used) * block + 16);
   // 64-byte aligned view for the aligned loads.
   float* transposed = transposed_storage.data();
   while (reinterpret_cast<uintptr_t>(transposed) % 64 != 0) ++transposed;
   const size_t frame_stride = size_t(V) * 3;
-  for (uint32_t v0 = 0; v0 < V; v0 += kBlock) {
-    const uint32_t n = std::min(kBlock, V - v0);
+  for (uint32_t v0 = 0; v0 < V; v0 += block) {
+    const uint32_t n = std::min(block, V - v0);
     for (uint32_t k = 0; k < used; ++k) {
-      float* column = transposed + size_t(k) * kBlock;
+      float* column = transposed + size_t(k) * block;
       for (uint32_t i = 0; i < n; ++i) column[i] = s.coefficients[size_t(v0 + i) * K + k];
-      for (uint32_t i = n; i < kBlock; ++i) column[i] = 0.0f;
+      for (uint32_t i = n; i < block; ++i) column[i] = 0.0f;
     }
-    reconstruct_block_frames_avx512(transposed, used, frame_basis.data(), frame_means.data(), count, n, frame_stride,
-                                    out + 3 * size_t(v0));
+    kernel(transposed, used, frame_basis.data(), frame_means.data(), count, n, frame_stride, out + 3 * size_t(v0));
   }
-  return true;
+}
+
+bool cpu_has(geometry::ReconstructKernel kernel) {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  switch (kernel) {
+    case geometry::ReconstructKernel::avx512: return avx512;
+    case geometry::ReconstructKernel::avx2: return avx2;
+    default: return true;
+  }
 }
 #endif
 
@@ -256,13 +308,35 @@ bool reconstruct_frames_avx512(const DecodedSegment& s, uint32_t first, uint32_t
 
 namespace geometry {
 
+bool reconstruct_kernel_available(ReconstructKernel kernel) {
+  if (kernel == ReconstructKernel::best || kernel == ReconstructKernel::portable) return true;
+#ifdef CODDYAC_RECONSTRUCT_X86
+  return cpu_has(kernel);
+#else
+  return false;
+#endif
+}
+
 void reconstruct_frames(const DecodedSegment& segment, uint32_t first, uint32_t count, std::span<float> positions,
-                        uint32_t basis_limit) {
+                        uint32_t basis_limit, ReconstructKernel kernel) {
   const size_t frame_floats = size_t(segment.vertex_count) * 3;
   if (uint64_t(first) + count > segment.frame_count || positions.size() < frame_floats * count) return;
-#ifdef CODDYAC_RECONSTRUCT_AVX512
+#ifdef CODDYAC_RECONSTRUCT_X86
   const uint32_t used = std::min(basis_limit, segment.basis_count);
-  if (used > 0 && count > 1 && reconstruct_frames_avx512(segment, first, count, used, positions.data())) return;
+  if (kernel == ReconstructKernel::best)
+    kernel = cpu_has(ReconstructKernel::avx512) ? ReconstructKernel::avx512
+             : cpu_has(ReconstructKernel::avx2) ? ReconstructKernel::avx2
+                                                : ReconstructKernel::portable;
+  if (used > 0 && count > 1 && kernel != ReconstructKernel::portable && cpu_has(kernel)) {
+    if (kernel == ReconstructKernel::avx512)
+      reconstruct_frames_blocked(segment, first, count, used, positions.data(), kBlock, reconstruct_block_frames_avx512);
+    else
+      reconstruct_frames_blocked(segment, first, count, used, positions.data(), kBlockAvx2,
+                                 reconstruct_block_frames_avx2);
+    return;
+  }
+#else
+  (void)kernel;
 #endif
   for (uint32_t f = 0; f < count; ++f)
     segment.reconstruct_frame(first + f, positions.subspan(f * frame_floats, frame_floats), basis_limit);
@@ -313,9 +387,8 @@ void DecodedSegment::reconstruct_frame(uint32_t frame, std::span<float> position
     bz[k] = b[2];
   }
   const float frame_mean[3] = {mx, my, mz};
-#ifdef CODDYAC_RECONSTRUCT_AVX512
-  static const bool has_avx512 = __builtin_cpu_supports("avx512f");
-  if (has_avx512) {
+#ifdef CODDYAC_RECONSTRUCT_X86
+  if (cpu_has(geometry::ReconstructKernel::avx512)) {
     reconstruct_rows_avx512(coefficients.data(), K, used, bx, by, bz, frame_mean, vertex_count, positions.data());
     return;
   }
