@@ -128,6 +128,7 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
   plan.entries.reserve(row_count);
   std::vector<uint8_t> known(row_count, 0);
   std::vector<uint32_t> score(row_count, 0);
+  std::vector<uint8_t> queued(row_count, 0);
   // Max-heap on (score, earliest first appearance); stale entries are skipped when popped.
   std::vector<uint64_t> heap;
   auto push = [&](uint32_t row) {
@@ -186,14 +187,20 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
       for (int i = 0; i < 3; ++i) {
         if (row_of[corner(*t, i)] != row) continue;
         const uint32_t x = row_of[corner(*t, (i + 1) % 3)], y = row_of[corner(*t, (i + 2) % 3)];
-        if (!known[x]) {
-          score[x] += known[y];
-          push(x);
-        }
-        if (!known[y]) {
-          score[y] += known[x];
-          push(y);
-        }
+        // A row's entry is pushed when its score changes, and once before that: the heap then
+        // always holds an entry with its current score (duplicates would only be skipped).
+        auto gain = [&](uint32_t other, bool triangle_known) {
+          if (known[other]) return;
+          if (triangle_known) {
+            ++score[other];
+          } else if (queued[other]) {
+            return;
+          }
+          queued[other] = 1;
+          push(other);
+        };
+        gain(x, known[y]);
+        gain(y, known[x]);
       }
   };
 
