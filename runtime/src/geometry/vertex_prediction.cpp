@@ -136,6 +136,20 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     std::push_heap(heap.begin(), heap.end());
   };
 
+  // A neighbour of a newly coded row, across a triangle whose third corner is `triangle_known`
+  // or not. Its entry is pushed when its score changes, and once before that: the heap then
+  // always holds an entry with its current score (more would only be skipped when popped).
+  auto gain = [&](uint32_t row, bool triangle_known) {
+    if (known[row]) return;
+    if (triangle_known) {
+      ++score[row];
+    } else if (queued[row]) {
+      return;
+    }
+    queued[row] = 1;
+    push(row);
+  };
+
   auto code = [&](uint32_t row) {
     VertexPrediction entry;
     entry.row = row;
@@ -187,18 +201,6 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
       for (int i = 0; i < 3; ++i) {
         if (row_of[corner(*t, i)] != row) continue;
         const uint32_t x = row_of[corner(*t, (i + 1) % 3)], y = row_of[corner(*t, (i + 2) % 3)];
-        // A row's entry is pushed when its score changes, and once before that: the heap then
-        // always holds an entry with its current score (duplicates would only be skipped).
-        auto gain = [&](uint32_t other, bool triangle_known) {
-          if (known[other]) return;
-          if (triangle_known) {
-            ++score[other];
-          } else if (queued[other]) {
-            return;
-          }
-          queued[other] = 1;
-          push(other);
-        };
         gain(x, known[y]);
         gain(y, known[x]);
       }
