@@ -4,6 +4,7 @@
 #include "geometry/encoder_common.h"
 #include "geometry/geometry_decoder.h"
 #include "geometry/geometry_format.h"
+#include "geometry/row_fit.h"
 #include "geometry/segment_quantizer.h"
 #include "geometry/segment_reconstruct.h"
 #include "geometry/trajectory_pca.h"
@@ -391,6 +392,37 @@ TEST(GeometryCodec, RowFitOnAndOffBothDecodeExactly) {
   }
   // On an irregular mesh the refined predictions leave smaller residuals.
   EXPECT_LT(double(sizes[1]), 0.95 * double(sizes[0]));
+}
+
+TEST(GeometryCodec, TheScalarAndTheAvx2RowFitWriteAndReadTheSameFiles) {
+  // The row fit runs in AVX2 code where the processor has it and in scalar code elsewhere: a file
+  // cooked on either kind of machine must be byte for byte the same and decode to the same values
+  // on both.
+  if (geometry::row_fit_path() != geometry::RowFitPath::avx2) GTEST_SKIP() << "no AVX2 on this processor";
+  Fixture fx = make_irregular_fixture(30, 24, 24);
+  cooker::GeometryEncodeOptions always;
+  always.row_fit = cooker::RowFit::always;
+  std::vector<uint8_t> bytes[2];
+  std::vector<float> coefficients[2][2];  // [cooked with][decoded with]
+  for (geometry::RowFitPath path : {geometry::RowFitPath::scalar, geometry::RowFitPath::avx2}) {
+    geometry::row_fit_path() = path;
+    auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {12, 1.0 / 20000, 1.0 / 20000}, always);
+    ASSERT_TRUE(encoded) << encoded.error().describe();
+    bytes[int(path)] = encoded->bytes;
+  }
+  for (int cooked = 0; cooked < 2; ++cooked)
+    for (geometry::RowFitPath path : {geometry::RowFitPath::scalar, geometry::RowFitPath::avx2}) {
+      geometry::row_fit_path() = path;
+      auto decoded = decode_geometry(bytes[cooked], fx.connectivity);
+      ASSERT_TRUE(decoded) << decoded.error().describe();
+      coefficients[cooked][int(path)] = decoded->coefficients;
+    }
+  geometry::row_fit_path() = geometry::RowFitPath::avx2;
+  EXPECT_EQ(bytes[0][6], geometry::kFlagRowFit);
+  EXPECT_EQ(bytes[0], bytes[1]);
+  EXPECT_EQ(coefficients[0][0], coefficients[0][1]);
+  EXPECT_EQ(coefficients[1][0], coefficients[1][1]);
+  EXPECT_EQ(coefficients[0][0], coefficients[1][1]);
 }
 
 TEST(GeometryCodec, TheEncoderKeepsTheRowFitOnlyWhereItPays) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 namespace coddyac {
@@ -94,6 +95,67 @@ TEST(RowFit, HostileValuesStayInRange) {
     fit.add<3>(x, residual, RowFit::add_term_of_scale(1));
   }
 }
+
+uint64_t bits_of(double v) {
+  uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+#if defined(CODDYAC_VECTOR_ROW_FIT)
+// Rows of random, equal, zero and extreme regressors and residuals, with random scales: after
+// every coefficient VectorRowFit's weights and predictions are RowFit's, bit for bit.
+template <int kN>
+[[gnu::always_inline]] inline void expect_the_scalar_arithmetic(uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int32_t> small(-3000, 3000);
+  const double big = double(RowFit::kValueLimit);
+  for (int row = 0; row < 40; ++row) {
+    RowFit reference;
+    reference.reset<kN>();
+    geometry::VectorRowFit fit;
+    fit.reset<kN>();
+    const uint32_t columns = row < 36 ? 60 : 20000;  // a few long rows reach the trace bound
+    for (uint32_t column = 0; column < columns; ++column) {
+      double x[kN];
+      const uint32_t kind = rng() % 8;
+      for (double& v : x) v = kind == 0 ? 0.0 : kind == 1 ? ((rng() & 1) ? big : -big) : double(small(rng));
+      if (kind == 2)
+        for (double& v : x) v = x[0];
+      const int64_t residual = kind == 1 ? int64_t(1) << 30 : small(rng);
+      const double add_term = RowFit::add_term_of_scale(uint16_t(1 + rng() % 4000));
+      const int64_t prior = small(rng);
+      ASSERT_EQ(fit.refine<kN>(prior, x), reference.refine<kN>(prior, x));
+      fit.add<kN>(x, residual, add_term);
+      reference.add<kN>(x, residual, add_term);
+      for (int i = 0; i < kN; ++i)
+        ASSERT_EQ(bits_of(fit.weight(i)), bits_of(reference.weight(i)))
+            << "kN " << kN << " row " << row << " column " << column << " weight " << i;
+    }
+  }
+}
+
+[[gnu::always_inline]] inline void expect_the_scalar_arithmetic_for_every_size() {
+  expect_the_scalar_arithmetic<1>(11);
+  expect_the_scalar_arithmetic<2>(12);
+  expect_the_scalar_arithmetic<3>(13);
+  expect_the_scalar_arithmetic<4>(14);
+  expect_the_scalar_arithmetic<5>(15);
+}
+
+// As compiled for the baseline (pairs of SSE2 operations on x86-64)...
+TEST(VectorRowFit, RunsExactlyTheScalarArithmetic) { expect_the_scalar_arithmetic_for_every_size(); }
+
+#if defined(__x86_64__)
+// ... and for AVX2, as the decoder runs it where the processor has it.
+[[gnu::target("avx2")]] void expect_the_scalar_arithmetic_with_avx2() { expect_the_scalar_arithmetic_for_every_size(); }
+
+TEST(VectorRowFit, RunsExactlyTheScalarArithmeticWithAvx2) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this processor";
+  expect_the_scalar_arithmetic_with_avx2();
+}
+#endif
+#endif
 
 }  // namespace
 }  // namespace coddyac

@@ -218,8 +218,9 @@ uint16_t fit_scale_of(double mean_magnitude) {
 
 // A row's predictions as the decoder forms them: its predictor (the weighted parallelograms for
 // most rows), refined for parallelogram rows by the row fit (kN regressors; 0: no fit) of the
-// coefficient's stream. predict(k) then commit(value), k = 0, 1, ... in order.
-template <int kN>
+// coefficient's stream, in the arithmetic `Fit` (geometry::RowFit or VectorRowFit: the same
+// numbers). predict(k) then commit(value), k = 0, 1, ... in order.
+template <int kN, class Fit>
 class RowPredictor {
  public:
   RowPredictor(const geometry::VertexPrediction& entry, const geometry::VertexPredictionPlan& plan,
@@ -259,18 +260,19 @@ class RowPredictor {
   int64_t prior_ = 0;
   uint32_t k_ = 0, stream_ = 0;
   double x_[kN > 0 ? kN : 1] = {};
-  geometry::RowFit fits_[kN > 0 ? geometry::kMaxStreams : 1];
+  Fit fits_[kN > 0 ? geometry::kMaxStreams : 1];
 };
 
 // Calls f(predictor) with the RowPredictor for the entry's row.
-template <class F>
-void with_row_predictor(const geometry::VertexPrediction& entry, const geometry::VertexPredictionPlan& plan,
-                        const int32_t* values, uint32_t K, const geometry::StreamLayout& layout, bool row_fit,
-                        const uint8_t* weights, const double* fit_terms, F&& f) {
+template <class Fit, class F>
+[[gnu::always_inline]] inline void with_row_predictor(const geometry::VertexPrediction& entry,
+                                                      const geometry::VertexPredictionPlan& plan, const int32_t* values,
+                                                      uint32_t K, const geometry::StreamLayout& layout, bool row_fit,
+                                                      const uint8_t* weights, const double* fit_terms, F&& f) {
   static_assert(geometry::RowFit::kMaxRegressors == 5, "with_row_predictor lists every fit size");
   const uint32_t n = row_fit && entry.kind == geometry::PredictorKind::parallelogram ? entry.regressor_count : 0;
   auto run = [&](auto size) {
-    RowPredictor<decltype(size)::value> predictor(entry, plan, values, K, layout, weights, fit_terms);
+    RowPredictor<decltype(size)::value, Fit> predictor(entry, plan, values, K, layout, weights, fit_terms);
     f(predictor);
   };
   switch (n) {
@@ -281,6 +283,40 @@ void with_row_predictor(const geometry::VertexPrediction& entry, const geometry:
     case 5: run(std::integral_constant<int, 5>{}); break;
     default: run(std::integral_constant<int, 0>{}); break;
   }
+}
+
+// Calls row(entry, predictor) for every entry of the plan, in order, with its RowPredictor.
+template <class Fit, class Row>
+[[gnu::always_inline]] inline void for_each_row_with(const geometry::VertexPredictionPlan& plan, const int32_t* values,
+                                                     uint32_t K, const geometry::StreamLayout& layout, bool row_fit,
+                                                     const uint8_t* weights, const double* fit_terms, Row& row) {
+  for (const geometry::VertexPrediction& entry : plan.entries)
+    with_row_predictor<Fit>(entry, plan, values, K, layout, row_fit, weights, fit_terms,
+                            [&](auto& predictor) { row(entry, predictor); });
+}
+
+#if defined(CODDYAC_ROW_FIT_AVX2)
+// Everything inlined into code compiled for AVX2, where the fit runs in vector registers (the
+// fit is most of the encoder's work per coefficient).
+template <class Row>
+[[gnu::target("avx2"), gnu::flatten]] void for_each_row_avx2(const geometry::VertexPredictionPlan& plan,
+                                                            const int32_t* values, uint32_t K,
+                                                            const geometry::StreamLayout& layout, bool row_fit,
+                                                            const uint8_t* weights, const double* fit_terms, Row& row) {
+  for_each_row_with<geometry::VectorRowFit>(plan, values, K, layout, row_fit, weights, fit_terms, row);
+}
+#endif
+
+// for_each_row_with in the fastest arithmetic this processor has.
+template <class Row>
+void for_each_row(const geometry::VertexPredictionPlan& plan, const int32_t* values, uint32_t K,
+                  const geometry::StreamLayout& layout, bool row_fit, const uint8_t* weights, const double* fit_terms,
+                  Row&& row) {
+#if defined(CODDYAC_ROW_FIT_AVX2)
+  if (row_fit && geometry::row_fit_path() == geometry::RowFitPath::avx2)
+    return for_each_row_avx2(plan, values, K, layout, row_fit, weights, fit_terms, row);
+#endif
+  for_each_row_with<geometry::RowFit>(plan, values, K, layout, row_fit, weights, fit_terms, row);
 }
 
 std::vector<double> fit_terms_of(const std::vector<uint16_t>& scales) {
@@ -376,7 +412,8 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
   std::vector<uint8_t> magnitudes(size_t(V) * K, 0);
   int32_t* q = out.values.data();
   const float lambda_f = float(lambda);
-  for (const geometry::VertexPrediction& entry : plan.entries) {
+  for_each_row(plan, q, K, layout, out.row_fit, out.weights.data(), fit_terms.data(),
+               [&](const geometry::VertexPrediction& entry, auto& predictor) {
     geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
     const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
                                                         geometry::reference_count(entry.kind));
@@ -384,32 +421,29 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     const double* x = &target[size_t(entry.row) * K];
     uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
     geometry::RowActivity own_of_stream[geometry::kMaxStreams];
-    with_row_predictor(entry, plan, q, K, layout, out.row_fit, out.weights.data(), fit_terms.data(),
-                       [&](auto& predictor) {
-      for (uint32_t k = 0; k < K; ++k) {
-        geometry::RowActivity& own = own_of_stream[layout.stream_of_coefficient(k)];
-        const int context =
-            neighbourhood.context(k, own, geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, out.shifts[k]));
-        const int64_t prediction = predictor.predict(k);
-        const double low = std::floor(x[k]);
-        const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
-        const int32_t r_low = int32_t(int64_t(low) - prediction);
-        const int shift = out.shifts[k];
-        const int sign_context =
-            geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
-        const float j_low =
-            residual_cost(context_models[k], context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
-        const float j_high =
-            residual_cost(context_models[k], context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
-        const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
-        update_residual_model(context_models[k], context, residual, shift, sign_context);
-        row[k] = int32_t(prediction + residual);
-        predictor.commit(row[k]);
-        row_magnitude[k] = geometry::context_magnitude(residual, shift);
-        own.add(row_magnitude[k]);
-      }
-    });
-  }
+    for (uint32_t k = 0; k < K; ++k) {
+      geometry::RowActivity& own = own_of_stream[layout.stream_of_coefficient(k)];
+      const int context =
+          neighbourhood.context(k, own, geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, out.shifts[k]));
+      const int64_t prediction = predictor.predict(k);
+      const double low = std::floor(x[k]);
+      const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
+      const int32_t r_low = int32_t(int64_t(low) - prediction);
+      const int shift = out.shifts[k];
+      const int sign_context =
+          geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
+      const float j_low =
+          residual_cost(context_models[k], context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
+      const float j_high =
+          residual_cost(context_models[k], context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
+      const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
+      update_residual_model(context_models[k], context, residual, shift, sign_context);
+      row[k] = int32_t(prediction + residual);
+      predictor.commit(row[k]);
+      row_magnitude[k] = geometry::context_magnitude(residual, shift);
+      own.add(row_magnitude[k]);
+    }
+  });
   return out;
 }
 
@@ -439,30 +473,28 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
     for (entropy::RangeEncoder& encoder : encoders) sinks.push_back({encoder});
     const int32_t* q = coefficients.values.data();
     const std::vector<double> fit_terms = fit_terms_of(coefficients.fit_scales);
-    for (const geometry::VertexPrediction& entry : plan.entries) {
+    for_each_row(plan, q, K, layout, coefficients.row_fit, coefficients.weights.data(), fit_terms.data(),
+                 [&](const geometry::VertexPrediction& entry, auto& predictor) {
       geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
       const geometry::ResidualNeighbourhood neighbourhood(magnitudes.data(), K, entry.ref,
                                                           geometry::reference_count(entry.kind));
       const int32_t* row = q + size_t(entry.row) * K;
       uint8_t* row_magnitude = &magnitudes[size_t(entry.row) * K];
       geometry::RowActivity own_of_stream[geometry::kMaxStreams];
-      with_row_predictor(entry, plan, q, K, layout, coefficients.row_fit, coefficients.weights.data(), fit_terms.data(),
-                         [&](auto& predictor) {
-        for (uint32_t k = 0; k < K; ++k) {
-          const uint32_t s = layout.stream_of_coefficient(k);
-          const int64_t prediction = predictor.predict(k);
-          predictor.commit(row[k]);
-          const int32_t residual = int32_t(int64_t(row[k]) - prediction);
-          const int sign_context =
-              geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
-          const uint32_t bend = geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, coefficients.shifts[k]);
-          geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
-                                  coefficients.shifts[k], sign_context);
-          row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
-          own_of_stream[s].add(row_magnitude[k]);
-        }
-      });
-    }
+      for (uint32_t k = 0; k < K; ++k) {
+        const uint32_t s = layout.stream_of_coefficient(k);
+        const int64_t prediction = predictor.predict(k);
+        predictor.commit(row[k]);
+        const int32_t residual = int32_t(int64_t(row[k]) - prediction);
+        const int sign_context =
+            geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
+        const uint32_t bend = geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, coefficients.shifts[k]);
+        geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
+                                coefficients.shifts[k], sign_context);
+        row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);
+        own_of_stream[s].add(row_magnitude[k]);
+      }
+    });
   }
   std::vector<std::vector<uint8_t>> streams(S);
   for (uint32_t s = 0; s < S; ++s) streams[s] = encoders[s].finish();

@@ -86,7 +86,7 @@ struct CoefficientStream {
 // the row before to finish). Same integers as geometry::predict_weighted and prediction_bend,
 // which are linear in the parallelograms: with S_ab the sum of ref0 + ref1 and S_c of ref2 over
 // them, the bend is S_ab - 2 S_c and the weighted sum 4 S_ab + w bend.
-template <uint32_t N, int kFit>
+template <uint32_t N, int kFit, class Fit>
 [[gnu::always_inline]] inline void decode_parallelogram_row(entropy::RangeDecoder& decoder, CoefficientStream& s,
                                                             geometry::ResidualModel* models,
                                                             const geometry::VertexPrediction& entry,
@@ -115,8 +115,8 @@ template <uint32_t N, int kFit>
   const uint8_t* weights = s.weights.data();
   const uint8_t* shifts = s.shifts.data();
   const double* fit_terms = s.fit_terms.data();
-  geometry::RowFit fit;
-  if constexpr (kFit > 0) fit.reset<kFit>();
+  Fit fit;
+  if constexpr (kFit > 0) fit.template reset<kFit>();
   geometry::RowActivity own;
   for (uint32_t i = 0; i < columns; ++i) {
     int64_t ab = 0, cc = 0;
@@ -130,7 +130,7 @@ template <uint32_t N, int kFit>
     double x[kFit > 0 ? kFit : 1];
     if constexpr (kFit > 0) {
       for (int j = 0; j < kFit; ++j) x[j] = double(regressors[j][i]);
-      prediction = fit.refine<kFit>(prior, x);
+      prediction = fit.template refine<kFit>(prior, x);
     }
     const int shift = shifts[i];
     const uint32_t activity = uint32_t(ma[i]) + mb[i] + mc[i] + geometry::bend_activity_of(entry, bend, shift);
@@ -138,12 +138,12 @@ template <uint32_t N, int kFit>
     const int32_t residual = geometry::decode_residual(decoder, models[i], context, shift,
                                                        geometry::sign_context(prediction, bend));
     store_value(decoder, prediction, residual, shift, own, row[i], row_magnitude[i]);
-    if constexpr (kFit > 0) fit.add<kFit>(x, int64_t(row[i]) - prior, fit_terms[i]);
+    if constexpr (kFit > 0) fit.template add<kFit>(x, int64_t(row[i]) - prior, fit_terms[i]);
   }
 }
 
 // decode_parallelogram_row for the entry's regressor count (kRowFit) or without the fit.
-template <uint32_t N, bool kRowFit>
+template <uint32_t N, bool kRowFit, class Fit>
 [[gnu::always_inline]] inline void decode_parallelogram_row_of(entropy::RangeDecoder& decoder, CoefficientStream& s,
                                                                geometry::ResidualModel* models,
                                                                const geometry::VertexPrediction& entry,
@@ -151,23 +151,21 @@ template <uint32_t N, bool kRowFit>
                                                                uint8_t* row_magnitude) {
   static_assert(geometry::RowFit::kMaxRegressors == 5, "every regressor count is listed");
   switch (kRowFit ? entry.regressor_count : 0) {
-    case 1: decode_parallelogram_row<N, 1>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 2: decode_parallelogram_row<N, 2>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 3: decode_parallelogram_row<N, 3>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 4: decode_parallelogram_row<N, 4>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 5: decode_parallelogram_row<N, 5>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    default: decode_parallelogram_row<N, 0>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 1: decode_parallelogram_row<N, 1, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 2: decode_parallelogram_row<N, 2, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 3: decode_parallelogram_row<N, 3, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 4: decode_parallelogram_row<N, 4, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    case 5: decode_parallelogram_row<N, 5, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+    default: decode_parallelogram_row<N, 0, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
   }
 }
 
-// The coefficient residuals of one stream in plan order. Flattened so that the range decoder's
-// bit decoding is inlined into this loop (the hot path of decoding); the decoder is a local copy
-// so that its state stays in registers.
-template <bool kRowFit>
-#if defined(__GNUC__)
-__attribute__((flatten))
-#endif
-void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
+// The coefficient residuals of one stream in plan order, with the row fit's arithmetic `Fit`
+// (RowFit or VectorRowFit: the same numbers). The decoder is a local copy so that its state stays
+// in registers.
+template <bool kRowFit, class Fit>
+[[gnu::always_inline]] inline void decode_coefficients_with(CoefficientStream& s,
+                                                            const geometry::VertexPredictionPlan& plan) {
   entropy::RangeDecoder decoder = s.decoder;
   const uint32_t* more_refs = plan.more_refs.data();
   for (const geometry::VertexPrediction& entry : plan.entries) {
@@ -176,10 +174,10 @@ void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionP
     uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
     if (entry.kind == geometry::PredictorKind::parallelogram) {
       switch (entry.parallelograms) {
-        case 1: decode_parallelogram_row_of<1, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-        case 2: decode_parallelogram_row_of<2, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-        case 3: decode_parallelogram_row_of<3, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-        default: decode_parallelogram_row_of<4, kRowFit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        case 1: decode_parallelogram_row_of<1, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        case 2: decode_parallelogram_row_of<2, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        case 3: decode_parallelogram_row_of<3, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
+        default: decode_parallelogram_row_of<4, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
       }
     } else {
       const uint32_t neighbours = geometry::reference_count(entry.kind);
@@ -190,6 +188,33 @@ void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionP
     if (decoder.failed()) break;
   }
   s.decoder = decoder;
+}
+
+// Flattened so that the range decoder's bit decoding is inlined into the loop (the hot path of
+// decoding).
+template <bool kRowFit>
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
+void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
+  decode_coefficients_with<kRowFit, geometry::RowFit>(s, plan);
+}
+
+#if defined(CODDYAC_ROW_FIT_AVX2)
+// With the row fit in AVX registers where the processor has AVX2 (the fit is most of a row-fit
+// stream's decoding: horse decodes ~1.5 times as fast). AVX2 rather than AVX alone: the coder's
+// integer code gains from it too, and every x86-64 processor with AVX2 has it from 2013 on.
+__attribute__((flatten, target("avx2"))) void decode_coefficients_avx2(CoefficientStream& s,
+                                                                       const geometry::VertexPredictionPlan& plan) {
+  decode_coefficients_with<true, geometry::VectorRowFit>(s, plan);
+}
+#endif
+
+void decode_row_fit_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
+#if defined(CODDYAC_ROW_FIT_AVX2)
+  if (geometry::row_fit_path() == geometry::RowFitPath::avx2) return decode_coefficients_avx2(s, plan);
+#endif
+  decode_coefficients<true>(s, plan);
 }
 
 // The streams' working arrays (~5 bytes per coefficient), kept per calling thread between calls:
@@ -242,7 +267,7 @@ struct SegmentDecoder {
       return;
     }
     if (row_fit)
-      decode_coefficients<true>(stream, plan);
+      decode_row_fit_coefficients(stream, plan);
     else
       decode_coefficients<false>(stream, plan);
   }

@@ -25,6 +25,7 @@
 // value range.
 #pragma once
 
+#include <atomic>
 #include <cfloat>
 #include <cstdint>
 
@@ -67,14 +68,7 @@ class RowFit {
   // integer, within the value range.
   template <int kN>
   int64_t refine(int64_t prior, const double* x) const {
-    double p = dot<kN>(delta_, x);
-    // Clamped, then rounded by truncating a positive number (no floor call, no rounding mode).
-    constexpr double kBound = double(2 * kValueLimit), kOffset = double(4 * kValueLimit);
-    if (!(p >= -kBound)) p = -kBound;  // also NaN
-    if (!(p <= kBound)) p = kBound;
-    const int64_t correction = static_cast<int64_t>(p + (kOffset + 0.5)) - static_cast<int64_t>(kOffset);
-    const int64_t refined = prior + correction;
-    return refined > kValueLimit ? kValueLimit : refined < -kValueLimit ? -kValueLimit : refined;
+    return corrected(prior, dot<kN>(delta_, x));
   }
 
   // Adds a coefficient: its regressor values x, its residual against the weighted
@@ -106,10 +100,24 @@ class RowFit {
       for (int j = 0; j <= i; ++j) p_[i][j] = p_[j][i] = (p_[i][j] - (px[i] * px[j]) * inverse) * growth;
   }
 
- private:
-  static constexpr double kLargest = 0x1p1000;
-  static constexpr double kMaxTraceGrowth = 0x1p20;
+  // The fitted weight of regressor i: the state encoder and decoder must share (for tests).
+  double weight(int i) const { return delta_[i]; }
 
+  // prior + p rounded to the nearest integer, p clamped first (also NaN), within the value range.
+  static int64_t corrected(int64_t prior, double p) {
+    // Rounded by truncating a positive number (no floor call, no rounding mode).
+    constexpr double kBound = double(2 * kValueLimit), kOffset = double(4 * kValueLimit);
+    if (!(p >= -kBound)) p = -kBound;  // also NaN
+    if (!(p <= kBound)) p = kBound;
+    const int64_t correction = static_cast<int64_t>(p + (kOffset + 0.5)) - static_cast<int64_t>(kOffset);
+    const int64_t refined = prior + correction;
+    return refined > kValueLimit ? kValueLimit : refined < -kValueLimit ? -kValueLimit : refined;
+  }
+
+  static constexpr double kLargest = 0x1p1000;        // denominators at or above it: no update
+  static constexpr double kMaxTraceGrowth = 0x1p20;   // see add()
+
+ private:
   template <int kN>
   static double dot(const double* a, const double* b) {
     static_assert(kN >= 1 && kN <= kMaxRegressors);
@@ -123,5 +131,141 @@ class RowFit {
   double p_[kMaxRegressors][kMaxRegressors];
   double delta_[kMaxRegressors];
 };
+
+#if defined(__GNUC__)  // GCC and Clang
+#define CODDYAC_VECTOR_ROW_FIT 1
+
+// RowFit with P and delta in four-lane vectors: the same IEEE operations on the same operands in
+// the same order, lane by lane, so the same doubles bit for bit (tests/geometry/row_fit_test.cpp
+// checks it against RowFit). About twice as fast as RowFit where the caller is compiled for AVX
+// (one instruction per lane group, P in registers); slower with SSE2 only, so callers pick it in
+// AVX code only. GCC and Clang vector extensions.
+class VectorRowFit {
+ public:
+  template <int kN>
+  [[gnu::always_inline]] void reset() {
+    static_assert(kN >= 1 && kN <= kMaxRegressors);
+    for (Lanes& row : rows_) row = Lanes{};
+    for (int i = 0; i < kN && i < kLanes; ++i) rows_[i][i] = 1.0 / kRidge;
+    p_last_ = 1.0 / kRidge;
+    delta_ = Lanes{};
+    delta_last_ = 0.0;
+  }
+
+  template <int kN>
+  [[gnu::always_inline]] int64_t refine(int64_t prior, const double* x) const {
+    Lanes xs;
+    load<kN>(x, xs);
+    return RowFit::corrected(prior, dot<kN>(delta_, delta_last_, xs, last<kN>(x)));
+  }
+
+  template <int kN>
+  [[gnu::always_inline]] void add(const double* x, int64_t residual, double add_term) {
+    Lanes xs;
+    load<kN>(x, xs);
+    const double x_last = last<kN>(x);
+    // px = P x. P is symmetric, so its rows are its columns: lane i of sum_j row_j x_j is
+    // (P x)_i, with the same products and the same tree of sums as row i . x.
+    Lanes terms[kMaxRegressors];
+    for (int j = 0; j < kN; ++j) terms[j] = rows_[j] * x[j];
+    Lanes px;
+    tree<kN>(terms, px);
+    // (P x)_4, for five regressors: P's last column is row 4 (lanes 0-3) and p_last_.
+    double px_last = 0.0;
+    if constexpr (kN == kMaxRegressors) px_last = dot<kN>(rows_[kLanes], p_last_, xs, x_last);
+    const double denominator = add_term + dot<kN>(xs, x_last, px, px_last);
+    if (!(denominator > 0.0) || !(denominator < kLargest)) return;
+    const double inverse = 1.0 / denominator;
+    const double gain = (double(residual) - dot<kN>(xs, x_last, delta_, delta_last_)) * inverse;
+    const Lanes next = delta_ + px * gain;
+    const double next_last = delta_last_ + px_last * gain;
+    for (int i = 0; i < kN && i < kLanes; ++i)
+      if (!(next[i] - next[i] == 0.0)) return;  // inf or NaN
+    if (!(next_last - next_last == 0.0)) return;
+    delta_ = next;
+    delta_last_ = next_last;
+    double trace = 0.0;
+    for (int i = 0; i < kN && i < kLanes; ++i) trace += rows_[i][i];
+    if constexpr (kN == kMaxRegressors) trace += p_last_;
+    const double growth = trace < kMaxTraceGrowth * double(kN) / kRidge ? 1.0 / kForgetting : 1.0;
+    // P -= (px px^T) / denominator, then grown: lane j of row i is P_ij - (px_j px_i) inverse,
+    // the reference's P_ij - (px_i px_j) inverse (a product of two doubles does not depend on
+    // their order). Lanes past kN stay zero.
+    for (int i = 0; i < kN; ++i) rows_[i] = (rows_[i] - (px * (i < kLanes ? px[i & 3] : px_last)) * inverse) * growth;
+    if constexpr (kN == kMaxRegressors) p_last_ = (p_last_ - (px_last * px_last) * inverse) * growth;
+  }
+
+  double weight(int i) const { return i < kLanes ? delta_[i] : delta_last_; }
+
+ private:
+  static constexpr int kMaxRegressors = RowFit::kMaxRegressors;
+  static constexpr double kRidge = RowFit::kRidge, kForgetting = RowFit::kForgetting;
+  static constexpr double kLargest = RowFit::kLargest, kMaxTraceGrowth = RowFit::kMaxTraceGrowth;
+
+  // Four doubles per vector, lane by lane the same IEEE operations as scalar code (GCC and Clang
+  // vector extensions: AVX where the caller is compiled for it, else pairs of SSE2 operations; a
+  // scalar operand is broadcast). Vectors pass by reference: by value they would take an ABI that
+  // depends on the instruction set.
+  static constexpr int kLanes = 4;
+  typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
+  template <int kN>
+  [[gnu::always_inline]] static void load(const double* x, Lanes& v) {
+    v = Lanes{};
+    for (int i = 0; i < kN && i < kLanes; ++i) v[i] = x[i];
+  }
+  // The sum of t[0 .. kN) as a tree (shorter dependency chains than a running sum); for kN = 5:
+  // ((t0 + t1) + (t2 + t3)) + t4. The reference order every caller of this fit shares.
+  template <int kN, class T>
+  [[gnu::always_inline]] static void tree(const T* t, T& sum) {
+    static_assert(kN >= 1 && kN <= kMaxRegressors);
+    if constexpr (kN == 1) sum = t[0];
+    if constexpr (kN == 2) sum = t[0] + t[1];
+    if constexpr (kN == 3) sum = (t[0] + t[1]) + t[2];
+    if constexpr (kN == 4) sum = (t[0] + t[1]) + (t[2] + t[3]);
+    if constexpr (kN == 5) sum = ((t[0] + t[1]) + (t[2] + t[3])) + t[4];
+  }
+  // The fifth regressor's value (0 with fewer).
+  template <int kN>
+  [[gnu::always_inline]] static double last(const double* x) {
+    if constexpr (kN == kMaxRegressors) return x[kLanes];
+    return 0.0;
+  }
+  // a . b over kN regressors: lanes 0-3, then for five regressors a_last * b_last.
+  template <int kN>
+  [[gnu::always_inline]] static double dot(const Lanes& a, double a_last, const Lanes& b, double b_last) {
+    const Lanes products = a * b;
+    double t[kMaxRegressors];
+    for (int i = 0; i < kN && i < kLanes; ++i) t[i] = products[i];
+    if constexpr (kN == kMaxRegressors) t[kLanes] = a_last * b_last;
+    double sum;
+    tree<kN>(t, sum);
+    return sum;
+  }
+
+  // P, the inverse of the weighted normal matrix: row i (i < 5) holds P_i0 .. P_i3; with five
+  // regressors P_i4 = P_4i is row 4's lane i, and P_44 is p_last_. delta likewise.
+  Lanes rows_[kMaxRegressors];
+  double p_last_;
+  Lanes delta_;
+  double delta_last_;
+};
+
+#if defined(__x86_64__)
+#define CODDYAC_ROW_FIT_AVX2 1
+#endif
+#endif  // __GNUC__
+
+// Which code the encoder's and the decoder's row-fit loops run: VectorRowFit in code compiled for
+// AVX2 where the processor has it, else RowFit. The same numbers either way; tests switch it to
+// check that (a file cooked on one machine decodes on any other).
+enum class RowFitPath : uint8_t { scalar, avx2 };
+inline std::atomic<RowFitPath>& row_fit_path() {
+#if defined(CODDYAC_ROW_FIT_AVX2)
+  static std::atomic<RowFitPath> path{__builtin_cpu_supports("avx2") ? RowFitPath::avx2 : RowFitPath::scalar};
+#else
+  static std::atomic<RowFitPath> path{RowFitPath::scalar};
+#endif
+  return path;
+}
 
 }  // namespace coddyac::geometry
