@@ -293,8 +293,9 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     state.resize(triangles);
     for (uint32_t t = 0; t < triangles; ++t) {
       const uint32_t* v = &corner_vertex[size_t(t) * 3];
-      const bool fan = (output_vertex[v[0]] == kDummyId) | (output_vertex[v[1]] == kDummyId) |
-                       (output_vertex[v[2]] == kDummyId);
+      // Bitwise on purpose: no branch per corner.
+      const bool fan = (int(output_vertex[v[0]] == kDummyId) | int(output_vertex[v[1]] == kDummyId) |
+                        int(output_vertex[v[2]] == kDummyId)) != 0;
       state[t] = fan ? kHoleFan : kPending;
       real_triangles -= fan ? 1u : 0u;
     }
