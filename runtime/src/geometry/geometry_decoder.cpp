@@ -201,9 +201,9 @@ void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionP
 }
 
 #if defined(CODDYAC_ROW_FIT_AVX2)
-// With the row fit in AVX registers where the processor has AVX2 (the fit is most of a row-fit
-// stream's decoding: horse decodes ~1.5 times as fast). AVX2 rather than AVX alone: the coder's
-// integer code gains from it too, and every x86-64 processor with AVX2 has it from 2013 on.
+// With the row fit in AVX registers where the processor has AVX2 (the fit was most of a row-fit
+// stream's decoding: horse's entropy decoding is ~1.4 times as fast). AVX2 rather than AVX alone
+// for its broadcasts from registers (AVX broadcasts from memory only).
 __attribute__((flatten, target("avx2"))) void decode_coefficients_avx2(CoefficientStream& s,
                                                                        const geometry::VertexPredictionPlan& plan) {
   decode_coefficients_with<true, geometry::VectorRowFit>(s, plan);
