@@ -179,9 +179,10 @@ class VectorRowFit {
     const double gain = (double(residual) - dot<kN>(xs, x_last, delta_, delta_last_)) * inverse;
     const Lanes next = delta_ + px * gain;
     const double next_last = delta_last_ + px_last * gain;
-    for (int i = 0; i < kN && i < kLanes; ++i)
-      if (!(next[i] - next[i] == 0.0)) return;  // inf or NaN
-    if (!(next_last - next_last == 0.0)) return;
+    // next - next is 0 in a finite lane and NaN in an inf or NaN one (lanes past kN are 0), and a
+    // sum with a NaN is NaN: one test for every lane.
+    const Lanes zero_if_finite = next - next;
+    if (!(pair_sums(zero_if_finite) + (next_last - next_last) == 0.0)) return;
     delta_ = next;
     delta_last_ = next_last;
     double trace = 0.0;
@@ -230,13 +231,20 @@ class VectorRowFit {
     if constexpr (kN == kMaxRegressors) return x[kLanes];
     return 0.0;
   }
-  // a . b over kN regressors: lanes 0-3, then for five regressors a_last * b_last.
+  // (v0 + v1) + (v2 + v3), with one shuffle and one vector add (v1 + v0 is v0 + v1 exactly).
+  [[gnu::always_inline]] static double pair_sums(const Lanes& v) {
+    const Lanes pairs = v + __builtin_shufflevector(v, v, 1, 0, 3, 2);
+    return pairs[0] + pairs[2];
+  }
+  // a . b over kN regressors: lanes 0-3, then for five regressors a_last * b_last; the sums in
+  // tree<kN>'s order.
   template <int kN>
   [[gnu::always_inline]] static double dot(const Lanes& a, double a_last, const Lanes& b, double b_last) {
     const Lanes products = a * b;
+    if constexpr (kN == 4) return pair_sums(products);
+    if constexpr (kN == kMaxRegressors) return pair_sums(products) + a_last * b_last;
     double t[kMaxRegressors];
     for (int i = 0; i < kN && i < kLanes; ++i) t[i] = products[i];
-    if constexpr (kN == kMaxRegressors) t[kLanes] = a_last * b_last;
     double sum;
     tree<kN>(t, sum);
     return sum;
