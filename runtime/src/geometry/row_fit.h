@@ -19,7 +19,8 @@
 // Exactness: every step is an IEEE double operation in a fixed order (the libraries that include
 // this are compiled without floating-point contraction, see runtime/src/geometry/CMakeLists.txt),
 // and every caller runs the same template for a row's regressor count, so the encoder and the
-// decoder agree bit for bit. Safe for any input: values within +-kValueLimit keep every product
+// decoder agree bit for bit; VectorRowFit (below) runs the same operations in vector registers
+// for callers compiled for AVX2 (row_fit_path). Safe for any input: values within +-kValueLimit keep every product
 // finite; an update whose denominator or result is not finite is skipped; P's growth is bounded
 // (no wind-up along directions the regressors do not excite); predictions are clamped to the
 // value range.
@@ -137,9 +138,10 @@ class RowFit {
 
 // RowFit with P and delta in four-lane vectors: the same IEEE operations on the same operands in
 // the same order, lane by lane, so the same doubles bit for bit (tests/geometry/row_fit_test.cpp
-// checks it against RowFit). About twice as fast as RowFit where the caller is compiled for AVX
-// (one instruction per lane group, P in registers); slower with SSE2 only, so callers pick it in
-// AVX code only. GCC and Clang vector extensions.
+// checks it against RowFit). About twice as fast as RowFit where the caller is compiled for AVX2
+// (one instruction per lane group, P in registers; measured alone, 33 against 62 ns per
+// coefficient); slower with SSE2 only, so callers pick it in AVX2 code only. GCC and Clang vector
+// extensions.
 class VectorRowFit {
  public:
   template <int kN>
