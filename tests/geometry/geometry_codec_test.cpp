@@ -399,6 +399,9 @@ TEST(GeometryCodec, TheScalarAndTheAvx2RowFitWriteAndReadTheSameFiles) {
   // cooked on either kind of machine must be byte for byte the same and decode to the same values
   // on both.
   if (geometry::row_fit_path() != geometry::RowFitPath::avx2) GTEST_SKIP() << "no AVX2 on this processor";
+  struct RestorePath {
+    ~RestorePath() { geometry::row_fit_path() = geometry::RowFitPath::avx2; }
+  } restore;  // also when an assertion returns early: later tests run the processor's path
   Fixture fx = make_irregular_fixture(30, 24, 24);
   cooker::GeometryEncodeOptions always;
   always.row_fit = cooker::RowFit::always;
@@ -417,7 +420,6 @@ TEST(GeometryCodec, TheScalarAndTheAvx2RowFitWriteAndReadTheSameFiles) {
       ASSERT_TRUE(decoded) << decoded.error().describe();
       coefficients[cooked][int(path)] = decoded->coefficients;
     }
-  geometry::row_fit_path() = geometry::RowFitPath::avx2;
   EXPECT_EQ(bytes[0][6], geometry::kFlagRowFit);
   EXPECT_EQ(bytes[0], bytes[1]);
   EXPECT_EQ(coefficients[0][0], coefficients[0][1]);

@@ -142,10 +142,10 @@ class MapCandidates {
     }
     for (uint32_t i = 0; i < count; ++i) {
       for (uint32_t j = i + 1; j < count; ++j) {
-        const int64_t above = std::max(ref[i], ref[j]), below = std::min(ref[i], ref[j]);
-        const uint32_t a = ref[i] > ref[j] ? i : j, b = ref[i] > ref[j] ? j : i;
-        gap_down[a] = std::min(gap_down[a], above - below);
-        gap_up[b] = std::min(gap_up[b], above - below);
+        const uint32_t above = ref[i] > ref[j] ? i : j, below = i + j - above;
+        const int64_t gap = ref[above] - ref[below];
+        gap_down[above] = std::min(gap_down[above], gap);
+        gap_up[below] = std::min(gap_up[below], gap);
       }
     }
     int64_t up[kMapMaxReferences], down[kMapMaxReferences];

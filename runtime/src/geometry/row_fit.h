@@ -20,10 +20,10 @@
 // this are compiled without floating-point contraction, see runtime/src/geometry/CMakeLists.txt),
 // and every caller runs the same template for a row's regressor count, so the encoder and the
 // decoder agree bit for bit; VectorRowFit (below) runs the same operations in vector registers
-// for callers compiled for AVX2 (row_fit_path). Safe for any input: values within +-kValueLimit keep every product
-// finite; an update whose denominator or result is not finite is skipped; P's growth is bounded
-// (no wind-up along directions the regressors do not excite); predictions are clamped to the
-// value range.
+// for callers compiled for AVX2 (row_fit_path). Safe for any input: values within +-kValueLimit
+// keep every product finite; an update whose denominator or result is not finite is skipped; P's
+// growth is bounded (no wind-up along directions the regressors do not excite); predictions are
+// clamped to the value range.
 #pragma once
 
 #include <atomic>
@@ -34,6 +34,18 @@ namespace coddyac::geometry {
 
 // Doubles evaluated as doubles (not x87 extended precision): the fit's arithmetic is exact IEEE.
 static_assert(FLT_EVAL_METHOD == 0, "the row fit needs IEEE double arithmetic (SSE2 on 32-bit x86)");
+
+// The sum of t[0 .. kN) as a tree (shorter dependency chains than a running sum); for kN = 5:
+// ((t0 + t1) + (t2 + t3)) + t4. Every sum of the fit is in this order, in both implementations.
+template <int kN, class T>
+[[gnu::always_inline]] inline void sum_in_tree_order(const T* t, T& sum) {
+  static_assert(kN >= 1 && kN <= 5);
+  if constexpr (kN == 1) sum = t[0];
+  if constexpr (kN == 2) sum = t[0] + t[1];
+  if constexpr (kN == 3) sum = (t[0] + t[1]) + t[2];
+  if constexpr (kN == 4) sum = (t[0] + t[1]) + (t[2] + t[3]);
+  if constexpr (kN == 5) sum = ((t[0] + t[1]) + (t[2] + t[3])) + t[4];
+}
 
 class RowFit {
  public:
@@ -122,11 +134,11 @@ class RowFit {
   template <int kN>
   static double dot(const double* a, const double* b) {
     static_assert(kN >= 1 && kN <= kMaxRegressors);
-    if constexpr (kN == 1) return a[0] * b[0];
-    if constexpr (kN == 2) return a[0] * b[0] + a[1] * b[1];
-    if constexpr (kN == 3) return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2];
-    if constexpr (kN == 4) return (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]);
-    if constexpr (kN == 5) return ((a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3])) + a[4] * b[4];
+    double products[kN];
+    for (int i = 0; i < kN; ++i) products[i] = a[i] * b[i];
+    double sum;
+    sum_in_tree_order<kN>(products, sum);
+    return sum;
   }
 
   double p_[kMaxRegressors][kMaxRegressors];
@@ -171,7 +183,7 @@ class VectorRowFit {
     Lanes terms[kMaxRegressors];
     for (int j = 0; j < kN; ++j) terms[j] = rows_[j] * x[j];
     Lanes px;
-    tree<kN>(terms, px);
+    sum_in_tree_order<kN>(terms, px);
     // (P x)_4, for five regressors: P's last column is row 4 (lanes 0-3) and p_last_.
     double px_last = 0.0;
     if constexpr (kN == kMaxRegressors) px_last = dot<kN>(rows_[kLanes], p_last_, xs, x_last);
@@ -216,17 +228,6 @@ class VectorRowFit {
     v = Lanes{};
     for (int i = 0; i < kN && i < kLanes; ++i) v[i] = x[i];
   }
-  // The sum of t[0 .. kN) as a tree (shorter dependency chains than a running sum); for kN = 5:
-  // ((t0 + t1) + (t2 + t3)) + t4. The reference order every caller of this fit shares.
-  template <int kN, class T>
-  [[gnu::always_inline]] static void tree(const T* t, T& sum) {
-    static_assert(kN >= 1 && kN <= kMaxRegressors);
-    if constexpr (kN == 1) sum = t[0];
-    if constexpr (kN == 2) sum = t[0] + t[1];
-    if constexpr (kN == 3) sum = (t[0] + t[1]) + t[2];
-    if constexpr (kN == 4) sum = (t[0] + t[1]) + (t[2] + t[3]);
-    if constexpr (kN == 5) sum = ((t[0] + t[1]) + (t[2] + t[3])) + t[4];
-  }
   // The fifth regressor's value (0 with fewer).
   template <int kN>
   [[gnu::always_inline]] static double last(const double* x) {
@@ -239,7 +240,7 @@ class VectorRowFit {
     return pairs[0] + pairs[2];
   }
   // a . b over kN regressors: lanes 0-3, then for five regressors a_last * b_last; the sums in
-  // tree<kN>'s order.
+  // sum_in_tree_order's order.
   template <int kN>
   [[gnu::always_inline]] static double dot(const Lanes& a, double a_last, const Lanes& b, double b_last) {
     const Lanes products = a * b;
@@ -248,7 +249,7 @@ class VectorRowFit {
     double t[kMaxRegressors];
     for (int i = 0; i < kN && i < kLanes; ++i) t[i] = products[i];
     double sum;
-    tree<kN>(t, sum);
+    sum_in_tree_order<kN>(t, sum);
     return sum;
   }
 
