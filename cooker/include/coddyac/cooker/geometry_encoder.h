@@ -42,8 +42,9 @@ struct GeometryEncodeResult {
   double max_error = 0.0;          // largest vertex displacement, in model units
 };
 
-// The row fit refines each parallelogram prediction by a per-row least-squares fit: 5 to 15 %
-// smaller files on the shared sequences, decoding 1.2 to 2.5 times slower.
+// The row fit refines each parallelogram prediction by a per-row least-squares fit: 6 to 15 %
+// smaller files on the shared sequences (horse, cow, chicken), decoding to the PCA form 1.2 to
+// 1.7 times slower on processors with AVX2, 1.5 to 2.5 times without (the fit's scalar code).
 enum class RowFit : uint8_t {
   where_it_pays,  // the encoder codes a segment both ways (one candidate) and keeps the smaller
   always,
