@@ -124,6 +124,59 @@ double plan_bits(const geometry::VertexPredictionPlan& plan, const int32_t* valu
   return total;
 }
 
+// The mesh without the rows `removed` marks (an independent set: no two adjacent), each hole
+// fan-filled where the removed row's first triangle was, as a connectivity over the remaining
+// rows renumbered in order (`compact`). `open_rings` counts removed rows whose ring is not closed.
+DecodedConnectivity without_rows(const DecodedConnectivity& conn, const std::vector<uint8_t>& removed,
+                                 const std::vector<uint32_t>& compact, uint32_t remaining, uint32_t& open_rings) {
+  const size_t V = removed.size();
+  auto row = [&](size_t corner) { return conn.input_vertex[conn.triangles[corner]]; };
+  // Each removed row's star as (next corner, corner after): the ring's links a -> b.
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> star(V);
+  for (size_t t = 0; t + 2 < conn.triangles.size(); t += 3)
+    for (size_t c = 0; c < 3; ++c)
+      if (removed[row(t + c)]) star[row(t + c)].push_back({row(t + (c + 1) % 3), row(t + (c + 2) % 3)});
+  DecodedConnectivity out;
+  out.input_vertex_count = remaining;
+  std::vector<uint32_t> decoded_of(remaining, ~0u);
+  auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+    for (uint32_t r : {a, b, c}) {
+      uint32_t& d = decoded_of[compact[r]];
+      if (d == ~0u) {
+        d = uint32_t(out.input_vertex.size());
+        out.input_vertex.push_back(compact[r]);
+      }
+      out.triangles.push_back(d);
+    }
+  };
+  std::vector<uint8_t> filled(V, 0);
+  open_rings = 0;
+  for (size_t t = 0; t + 2 < conn.triangles.size(); t += 3) {
+    const uint32_t r[3] = {row(t), row(t + 1), row(t + 2)};
+    const uint32_t* hit = std::find_if(r, r + 3, [&](uint32_t x) { return removed[x] != 0; });
+    if (hit == r + 3) {
+      emit(r[0], r[1], r[2]);
+      continue;
+    }
+    const uint32_t v = *hit;
+    if (filled[v]) continue;
+    filled[v] = 1;
+    std::vector<uint32_t> cycle{star[v][0].first};
+    for (size_t step = 0; step < star[v].size(); ++step) {
+      uint32_t next = ~0u;
+      for (const auto& ab : star[v])
+        if (ab.first == cycle.back()) next = ab.second;
+      if (next == ~0u || next == cycle.front()) break;
+      cycle.push_back(next);
+    }
+    if (cycle.size() != star[v].size()) ++open_rings;
+    for (size_t i = 1; i + 1 < cycle.size(); ++i) emit(cycle[0], cycle[i], cycle[i + 1]);
+  }
+  for (size_t r = 0; r < V; ++r)  // rows in no triangle (none on these meshes)
+    if (!removed[r] && decoded_of[compact[r]] == ~0u) out.input_vertex.push_back(compact[r]);
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -373,19 +426,19 @@ int main(int argc, char** argv) {
       ++set_size;
       for (uint32_t n : ring[e.row]) blocked[n] = 1;
     }
+    auto ring_mean = [&](uint32_t row, uint32_t k) {
+      int64_t sum = 0;
+      for (uint32_t n : ring[row]) sum += q[size_t(n) * K + k];
+      return double(sum) / double(ring[row].size());
+    };
     double bits_ring = 0;
     for (uint32_t k = 0; k < K; ++k) {
       CountModel ring_model;
-      for (const auto& e : plan->entries) {
-        if (!in_set[e.row]) continue;
-        const int32_t v = q[size_t(e.row) * K + k];
-        int64_t sum = 0;
-        for (uint32_t n : ring[e.row]) sum += q[size_t(n) * K + k];
-        const double mean = double(sum) / double(ring[e.row].size());
-        bits_ring += ring_model.cost(int32_t(v - std::llround(mean)));
-      }
+      for (const auto& e : plan->entries)
+        if (in_set[e.row]) bits_ring += ring_model.cost(int32_t(q[size_t(e.row) * K + k] - std::llround(ring_mean(e.row, k))));
     }
-    // Without reordering: the rows whose whole one ring precedes them in the plan anyway.
+    // Without reordering: the rows whose whole one ring precedes them in the plan anyway, against
+    // the table's prediction (first parallelogram, best weight) and relative to its total.
     std::vector<uint8_t> coded(V, 0);
     std::vector<const geometry::VertexPrediction*> closed;
     for (const auto& e : plan->entries) {
@@ -400,9 +453,7 @@ int main(int argc, char** argv) {
       for (const geometry::VertexPrediction* e : closed) {
         const int32_t v = q[size_t(e->row) * K + k];
         const int64_t p = predict(*e, k, best_w[k]);
-        int64_t sum = 0;
-        for (uint32_t n : ring[e->row]) sum += q[size_t(n) * K + k];
-        const double mean = double(sum) / double(ring[e->row].size());
+        const double mean = ring_mean(e->row, k);
         closed_plan += plan_model.cost(int32_t(v - p));
         closed_ring += ring_model.cost(int32_t(v - std::llround(mean)));
         closed_blend += blend_model.cost(int32_t(v - std::llround(0.5 * (mean + double(p)))));
@@ -412,79 +463,29 @@ int main(int argc, char** argv) {
                 "half ring mean half current %.0f (%.1f %% of all coefficient bits)\n",
                 closed.size(), 100.0 * double(closed.size()) / V, closed_plan, closed_ring, closed_blend,
                 100.0 * (std::min(closed_ring, closed_blend) - closed_plan) / total_best_w);
-    // Layer 0 for real: I removed, each hole fan-filled where its star was, the rest re-planned.
-    {
-      std::vector<uint32_t> compact(V, ~0u);
-      uint32_t V0 = 0;
-      for (uint32_t r = 0; r < V; ++r)
-        if (!in_set[r]) compact[r] = V0++;
-      // Each I row's ring in cyclic order, from the triangles around it (next corner after it).
-      std::vector<std::vector<std::pair<uint32_t, uint32_t>>> star(V);
-      for (size_t t = 0; t + 2 < conn->triangles.size(); t += 3)
-        for (int c = 0; c < 3; ++c) {
-          const uint32_t r = conn->input_vertex[conn->triangles[t + c]];
-          if (in_set[r])
-            star[r].push_back({conn->input_vertex[conn->triangles[t + (c + 1) % 3]], conn->input_vertex[conn->triangles[t + (c + 2) % 3]]});
-        }
-      DecodedConnectivity layer0;
-      std::vector<uint32_t> decoded_of(V0, ~0u);
-      auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
-        for (uint32_t r : {a, b, c}) {
-          uint32_t& d = decoded_of[compact[r]];
-          if (d == ~0u) {
-            d = uint32_t(layer0.input_vertex.size());
-            layer0.input_vertex.push_back(compact[r]);
-          }
-          layer0.triangles.push_back(d);
-        }
-      };
-      std::vector<uint8_t> filled(V, 0);
-      uint32_t open_rings = 0;
-      for (size_t t = 0; t + 2 < conn->triangles.size(); t += 3) {
-        const uint32_t r[3] = {conn->input_vertex[conn->triangles[t]], conn->input_vertex[conn->triangles[t + 1]],
-                               conn->input_vertex[conn->triangles[t + 2]]};
-        int removed = -1;
-        for (int c = 0; c < 3; ++c)
-          if (in_set[r[c]]) removed = c;
-        if (removed < 0) {
-          emit(r[0], r[1], r[2]);
-          continue;
-        }
-        const uint32_t v = r[removed];
-        if (filled[v]) continue;
-        filled[v] = 1;
-        // Walk the ring: each star triangle (v, a, b) links a -> b.
-        std::vector<uint32_t> cycle{star[v][0].first};
-        for (size_t step = 0; step < star[v].size(); ++step) {
-          uint32_t next = ~0u;
-          for (const auto& ab : star[v])
-            if (ab.first == cycle.back()) next = ab.second;
-          if (next == ~0u || next == cycle.front()) break;
-          cycle.push_back(next);
-        }
-        if (cycle.size() != star[v].size()) ++open_rings;
-        for (size_t i = 1; i + 1 < cycle.size(); ++i) emit(cycle[0], cycle[i], cycle[i + 1]);
+    // Layer 0 for real: the mesh without I, re-planned.
+    std::vector<uint32_t> compact(V, ~0u);
+    uint32_t V0 = 0;
+    for (uint32_t r = 0; r < V; ++r)
+      if (!in_set[r]) compact[r] = V0++;
+    uint32_t open_rings = 0;
+    auto plan0 = geometry::build_vertex_prediction(without_rows(*conn, in_set, compact, V0, open_rings));
+    if (!plan0) {
+      std::printf("  layer-0 plan failed: %s\n", plan0.error().describe().c_str());
+    } else {
+      std::vector<int32_t> q0(size_t(V0) * K);
+      std::vector<uint8_t> rest(V, 0);
+      for (uint32_t r = 0; r < V; ++r) {
+        rest[r] = !in_set[r];
+        if (rest[r]) std::copy(q + size_t(r) * K, q + size_t(r + 1) * K, q0.begin() + ptrdiff_t(compact[r]) * K);
       }
-      layer0.input_vertex_count = V0;
-      for (uint32_t r = 0; r < V; ++r)  // rows in no triangle (none on these meshes)
-        if (!in_set[r] && decoded_of[compact[r]] == ~0u) layer0.input_vertex.push_back(compact[r]);
-      auto plan0 = geometry::build_vertex_prediction(layer0);
-      if (!plan0) {
-        std::printf("  layer-0 plan failed: %s\n", plan0.error().describe().c_str());
-      } else {
-        std::vector<int32_t> q0(size_t(V0) * K);
-        for (uint32_t r = 0; r < V; ++r)
-          if (!in_set[r]) std::copy(q + size_t(r) * K, q + size_t(r + 1) * K, q0.begin() + ptrdiff_t(compact[r]) * K);
-        std::vector<uint8_t> all0(V0, 1), rest(V, 0), set_rows(in_set);
-        for (uint32_t r = 0; r < V; ++r) rest[r] = !in_set[r];
-        const double full = plan_bits(*plan, q, K, std::vector<uint8_t>(V, 1));
-        const double before0 = plan_bits(*plan, q, K, rest), after0 = plan_bits(*plan0, q0.data(), K, all0);
-        const double before1 = plan_bits(*plan, q, K, set_rows);
-        std::printf("  two layers (I = %u rows, %.1f %%; %u rings not closed): all rows %.0f bits; layer 0 %.0f -> %.0f, "
-                    "layer 1 %.0f -> %.0f (ring mean); total %+.1f %%\n",
-                    set_size, 100.0 * set_size / V, open_rings, full, before0, after0, before1, bits_ring,
-                    100.0 * (after0 + bits_ring - before0 - before1) / full);
-      }
+      const double full = plan_bits(*plan, q, K, std::vector<uint8_t>(V, 1));
+      const double before0 = plan_bits(*plan, q, K, rest), before1 = plan_bits(*plan, q, K, in_set);
+      const double after0 = plan_bits(*plan0, q0.data(), K, std::vector<uint8_t>(V0, 1));
+      std::printf("  two layers (I = %u rows, %.1f %%; %u rings not closed): all rows %.0f bits; layer 0 %.0f -> %.0f, "
+                  "layer 1 %.0f -> %.0f (ring mean); total %+.1f %%\n",
+                  set_size, 100.0 * set_size / V, open_rings, full, before0, after0, before1, bits_ring,
+                  100.0 * (after0 + bits_ring - before0 - before1) / full);
     }
   }
   const double vf = double(V) * seq->total_frames();
