@@ -5,6 +5,7 @@
 #include "geometry/residual_coding.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -85,13 +86,14 @@ struct CoefficientStream {
 // previous values are still in flight (computed as a batch before the row, they would wait for
 // the row before to finish). Same integers as geometry::predict_weighted and prediction_bend,
 // which are linear in the parallelograms: with S_ab the sum of ref0 + ref1 and S_c of ref2 over
-// them, the bend is S_ab - 2 S_c and the weighted sum 4 S_ab + w bend.
+// them, the bend is S_ab - 2 S_c and the weighted sum 4 S_ab + w bend. The decoder is a local
+// copy so that its state stays in registers through the row.
 template <uint32_t N, int kFit, class Fit>
-[[gnu::always_inline]] inline void decode_parallelogram_row(entropy::RangeDecoder& decoder, CoefficientStream& s,
-                                                            geometry::ResidualModel* models,
+[[gnu::always_inline]] inline void decode_parallelogram_row(CoefficientStream& s, geometry::ResidualModel* models,
                                                             const geometry::VertexPrediction& entry,
                                                             const geometry::VertexPredictionPlan& plan, int32_t* row,
                                                             uint8_t* row_magnitude) {
+  entropy::RangeDecoder decoder = s.decoder;
   const uint32_t columns = s.columns;
   const int32_t* values = s.values.data();
   const uint8_t* magnitudes = s.magnitudes.data();
@@ -140,81 +142,103 @@ template <uint32_t N, int kFit, class Fit>
     store_value(decoder, prediction, residual, shift, own, row[i], row_magnitude[i]);
     if constexpr (kFit > 0) fit.template add<kFit>(x, int64_t(row[i]) - prior, fit_terms[i]);
   }
-}
-
-// decode_parallelogram_row for the entry's regressor count (kRowFit) or without the fit.
-template <uint32_t N, bool kRowFit, class Fit>
-[[gnu::always_inline]] inline void decode_parallelogram_row_of(entropy::RangeDecoder& decoder, CoefficientStream& s,
-                                                               geometry::ResidualModel* models,
-                                                               const geometry::VertexPrediction& entry,
-                                                               const geometry::VertexPredictionPlan& plan, int32_t* row,
-                                                               uint8_t* row_magnitude) {
-  static_assert(geometry::RowFit::kMaxRegressors == 5, "every regressor count is listed");
-  switch (kRowFit ? entry.regressor_count : 0) {
-    case 1: decode_parallelogram_row<N, 1, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 2: decode_parallelogram_row<N, 2, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 3: decode_parallelogram_row<N, 3, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 4: decode_parallelogram_row<N, 4, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    case 5: decode_parallelogram_row<N, 5, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-    default: decode_parallelogram_row<N, 0, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-  }
-}
-
-// The coefficient residuals of one stream in plan order, with the row fit's arithmetic `Fit`
-// (RowFit or VectorRowFit: the same numbers). The decoder is a local copy so that its state stays
-// in registers.
-template <bool kRowFit, class Fit>
-[[gnu::always_inline]] inline void decode_coefficients_with(CoefficientStream& s,
-                                                            const geometry::VertexPredictionPlan& plan) {
-  entropy::RangeDecoder decoder = s.decoder;
-  const uint32_t* more_refs = plan.more_refs.data();
-  for (const geometry::VertexPrediction& entry : plan.entries) {
-    geometry::ResidualModel* models = &s.models[size_t(geometry::prediction_context(entry.kind)) * s.columns];
-    int32_t* row = &s.values[size_t(entry.row) * s.columns];
-    uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
-    if (entry.kind == geometry::PredictorKind::parallelogram) {
-      switch (entry.parallelograms) {
-        case 1: decode_parallelogram_row_of<1, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-        case 2: decode_parallelogram_row_of<2, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-        case 3: decode_parallelogram_row_of<3, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-        default: decode_parallelogram_row_of<4, kRowFit, Fit>(decoder, s, models, entry, plan, row, row_magnitude); break;
-      }
-    } else {
-      const uint32_t neighbours = geometry::reference_count(entry.kind);
-      prepare_row(s, entry, more_refs, neighbours);
-      geometry::RowActivity own;
-      for (uint32_t i = 0; i < s.columns; ++i) decode_value(decoder, s, models, neighbours, own, row, row_magnitude, i);
-    }
-    if (decoder.failed()) break;
-  }
   s.decoder = decoder;
 }
 
-// Flattened so that the range decoder's bit decoding is inlined into the loop (the hot path of
-// decoding).
-template <bool kRowFit>
-#if defined(__GNUC__)
-__attribute__((flatten))
-#endif
-void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
-  decode_coefficients_with<kRowFit, geometry::RowFit>(s, plan);
+// Each kind of row is its own function (noinline), flattened so that the range decoder's bit
+// decoding is inlined into its loop (the hot path of decoding). One function per row kind rather
+// than all of them inlined into one loop over the plan: a call per row costs nothing beside the
+// row's tens of residuals, and compilers take minutes (ten under ASan) over a function that big.
+using RowArguments = void(CoefficientStream&, geometry::ResidualModel*, const geometry::VertexPrediction&,
+                          const geometry::VertexPredictionPlan&, int32_t*, uint8_t*);
+
+template <uint32_t N, int kFit>
+[[gnu::noinline, gnu::flatten]] void parallelogram_row(CoefficientStream& s, geometry::ResidualModel* models,
+                                                       const geometry::VertexPrediction& entry,
+                                                       const geometry::VertexPredictionPlan& plan, int32_t* row,
+                                                       uint8_t* row_magnitude) {
+  decode_parallelogram_row<N, kFit, geometry::RowFit>(s, models, entry, plan, row, row_magnitude);
 }
 
 #if defined(CODDYAC_ROW_FIT_AVX2)
 // With the row fit in AVX registers where the processor has AVX2 (the fit was most of a row-fit
 // stream's decoding: horse's entropy decoding is ~1.4 times as fast). AVX2 rather than AVX alone
 // for its broadcasts from registers (AVX broadcasts from memory only).
-__attribute__((flatten, target("avx2"))) void decode_coefficients_avx2(CoefficientStream& s,
-                                                                       const geometry::VertexPredictionPlan& plan) {
-  decode_coefficients_with<true, geometry::VectorRowFit>(s, plan);
+template <uint32_t N, int kFit>
+[[gnu::noinline, gnu::flatten, gnu::target("avx2")]] void parallelogram_row_avx2(
+    CoefficientStream& s, geometry::ResidualModel* models, const geometry::VertexPrediction& entry,
+    const geometry::VertexPredictionPlan& plan, int32_t* row, uint8_t* row_magnitude) {
+  decode_parallelogram_row<N, kFit, geometry::VectorRowFit>(s, models, entry, plan, row, row_magnitude);
 }
 #endif
 
-void decode_row_fit_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
+// A row predicted from its neighbours' average, one neighbour or nothing (not a parallelogram).
+[[gnu::noinline, gnu::flatten]] void neighbour_row(CoefficientStream& s, geometry::ResidualModel* models,
+                                                   const geometry::VertexPrediction& entry,
+                                                   const geometry::VertexPredictionPlan& plan, int32_t* row,
+                                                   uint8_t* row_magnitude) {
+  const uint32_t neighbours = geometry::reference_count(entry.kind);
+  prepare_row(s, entry, plan.more_refs.data(), neighbours);
+  entropy::RangeDecoder decoder = s.decoder;
+  geometry::RowActivity own;
+  for (uint32_t i = 0; i < s.columns; ++i) decode_value(decoder, s, models, neighbours, own, row, row_magnitude, i);
+  s.decoder = decoder;
+}
+
+// The row function for N parallelograms (1..4) and kFit regressors (0..5), on one of the paths.
+enum class FitPath { none, scalar, avx2 };
+
+template <FitPath kPath, uint32_t N, int kFit>
+constexpr RowArguments* row_function() {
+  if constexpr (kFit == 0 || kPath == FitPath::none || kPath == FitPath::scalar) {
+    return &parallelogram_row<N, kPath == FitPath::none ? 0 : kFit>;
+  } else {
 #if defined(CODDYAC_ROW_FIT_AVX2)
-  if (geometry::row_fit_path() == geometry::RowFitPath::avx2) return decode_coefficients_avx2(s, plan);
+    return &parallelogram_row_avx2<N, kFit>;
+#else
+    return nullptr;
 #endif
-  decode_coefficients<true>(s, plan);
+  }
+}
+
+template <FitPath kPath, uint32_t N>
+constexpr std::array<RowArguments*, geometry::RowFit::kMaxRegressors + 1> rows_of() {
+  static_assert(geometry::RowFit::kMaxRegressors == 5, "every regressor count is listed");
+  return {row_function<kPath, N, 0>(), row_function<kPath, N, 1>(), row_function<kPath, N, 2>(),
+          row_function<kPath, N, 3>(), row_function<kPath, N, 4>(), row_function<kPath, N, 5>()};
+}
+
+template <FitPath kPath>
+constexpr std::array<std::array<RowArguments*, geometry::RowFit::kMaxRegressors + 1>, 4> kParallelogramRows = {
+    rows_of<kPath, 1>(), rows_of<kPath, 2>(), rows_of<kPath, 3>(), rows_of<kPath, 4>()};
+
+// The coefficient residuals of one stream in plan order, the row fit's arithmetic on `kPath`
+// (RowFit or VectorRowFit: the same numbers).
+template <FitPath kPath>
+void decode_coefficients_on(CoefficientStream& s, const geometry::VertexPredictionPlan& plan) {
+  static_assert(geometry::kMaxParallelograms == 4, "every parallelogram count is listed");
+  const auto& parallelogram_rows = kParallelogramRows<kPath>;
+  for (const geometry::VertexPrediction& entry : plan.entries) {
+    geometry::ResidualModel* models = &s.models[size_t(geometry::prediction_context(entry.kind)) * s.columns];
+    int32_t* row = &s.values[size_t(entry.row) * s.columns];
+    uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
+    if (entry.kind == geometry::PredictorKind::parallelogram) {
+      const uint32_t n = std::clamp<uint32_t>(entry.parallelograms, 1, 4) - 1;
+      const uint32_t fit = std::min<uint32_t>(entry.regressor_count, geometry::RowFit::kMaxRegressors);
+      parallelogram_rows[n][fit](s, models, entry, plan, row, row_magnitude);
+    } else {
+      neighbour_row(s, models, entry, plan, row, row_magnitude);
+    }
+    if (s.decoder.failed()) break;
+  }
+}
+
+void decode_coefficients(CoefficientStream& s, const geometry::VertexPredictionPlan& plan, bool row_fit) {
+  if (!row_fit) return decode_coefficients_on<FitPath::none>(s, plan);
+#if defined(CODDYAC_ROW_FIT_AVX2)
+  if (geometry::row_fit_path() == geometry::RowFitPath::avx2) return decode_coefficients_on<FitPath::avx2>(s, plan);
+#endif
+  decode_coefficients_on<FitPath::scalar>(s, plan);
 }
 
 // The streams' working arrays (~5 bytes per coefficient), kept per calling thread between calls:
@@ -266,10 +290,7 @@ struct SegmentDecoder {
       stream.out_of_memory = true;
       return;
     }
-    if (geometry::fit_in_stream(fit_streams, s))
-      decode_row_fit_coefficients(stream, plan);
-    else
-      decode_coefficients<false>(stream, plan);
+    decode_coefficients(stream, plan, geometry::fit_in_stream(fit_streams, s));
   }
 };
 
