@@ -60,7 +60,8 @@ struct CoefficientStream {
                                                int shift, geometry::RowActivity& own, int32_t& value_out,
                                                uint8_t& magnitude_out) {
   int64_t value = prediction + residual;
-  if (value > geometry::kMaxQuantized || value < -geometry::kMaxQuantized) {
+  // |value| > kMaxQuantized as one unsigned comparison.
+  if (uint64_t(value + geometry::kMaxQuantized) > uint64_t(2 * geometry::kMaxQuantized)) {
     decoder.mark_corrupt();
     value = 0;
   }
@@ -135,7 +136,7 @@ template <uint32_t N, int kFit, class Fit>
       prediction = fit.template refine<kFit>(prior, x);
     }
     const int shift = shifts[i];
-    const uint32_t activity = uint32_t(ma[i]) + mb[i] + mc[i] + geometry::bend_activity_of(entry, bend, shift);
+    const uint32_t activity = uint32_t(ma[i]) + mb[i] + mc[i] + geometry::bend_activity_of(N, bend, shift);
     const int context = own.context(activity, 3);
     const int32_t residual = geometry::decode_residual(decoder, models[i], context, shift,
                                                        geometry::sign_context(prediction, bend));

@@ -42,9 +42,11 @@ inline int activity_context(uint32_t neighbour_sum, uint32_t neighbours, uint32_
   // encoder and decoder compute the same).
   static constexpr uint32_t kTwiceReciprocal[4] = {0, 2u << 16, 1u << 16, 21846};
   uint32_t s = neighbours ? ((neighbour_sum * kTwiceReciprocal[neighbours & 3]) >> 16) + own : 2 * own + 2;
-  // Buckets 0 | 1-2 | 3-5 | 6-12 | 13+ as a sum of comparisons: no data-dependent branch (the
-  // context changes value to value, a branch on it would mispredict).
-  return int(s > 0) + int(s > 2) + int(s > 5) + int(s > 12);
+  // Buckets 0 | 1-2 | 3-5 | 6-12 | 13+ from a table: no data-dependent branch (the context
+  // changes value to value, a branch on it would mispredict), and fewer instructions than a sum
+  // of comparisons.
+  static constexpr uint8_t kBucket[14] = {0, 1, 1, 2, 2, 2, 3, 3, 3, 3, 3, 3, 3, 4};
+  return kBucket[s < 13u ? s : 13u];
 }
 
 // The part of a coefficient's context that comes from the row itself: the mean of the previous

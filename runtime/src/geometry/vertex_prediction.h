@@ -159,7 +159,7 @@ inline int64_t prediction_bend(const VertexPrediction& entry, const uint32_t* mo
   for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += at(m[0]) + at(m[1]) - 2 * at(m[2]);
   return sum;
 }
-inline uint32_t bend_activity_of(const VertexPrediction& entry, int64_t bend, int shift);
+inline uint32_t bend_activity_of(uint32_t parallelograms, int64_t bend, int shift);
 // How strongly the surface bends at this coefficient (|prediction_bend| above the residual
 // shift, per parallelogram), added to the neighbours' residual magnitudes of the activity
 // context: the parallelogram misses more where the field bends. Half of it (measured: 1 to 1/8
@@ -167,14 +167,15 @@ inline uint32_t bend_activity_of(const VertexPrediction& entry, int64_t bend, in
 inline uint32_t bend_activity(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
                               uint32_t stride, int shift) {
   return entry.kind == PredictorKind::parallelogram
-             ? bend_activity_of(entry, prediction_bend(entry, more_refs, values, stride), shift)
+             ? bend_activity_of(entry.parallelograms, prediction_bend(entry, more_refs, values, stride), shift)
              : 0;
 }
-// The same from the bend (a parallelogram entry's).
-inline uint32_t bend_activity_of(const VertexPrediction& entry, int64_t bend, int shift) {
+// The same from the bend of a parallelogram entry with this many parallelograms (a count known
+// at compile time folds the table away).
+inline uint32_t bend_activity_of(uint32_t parallelograms, int64_t bend, int shift) {
   // log2 of the parallelogram count, rounded (3 counts as 4: a context needs no exact mean).
   static constexpr int kPerParallelogram[kMaxParallelograms + 1] = {0, 0, 1, 2, 2};
-  const uint64_t m = (uint64_t(bend < 0 ? -bend : bend) >> shift) >> (kPerParallelogram[entry.parallelograms] + 1);
+  const uint64_t m = (uint64_t(bend < 0 ? -bend : bend) >> shift) >> (kPerParallelogram[parallelograms] + 1);
   return uint32_t(m < 255 ? m : 255);
 }
 
