@@ -11,8 +11,8 @@ FUZZ_SECONDS="${CODDYAC_FUZZ_SECONDS:-60}"
 stage() { echo; echo "=== $* ==="; }
 
 # The sanitizer builds: -O1 with line tables only (-g1) halves their compile time against
-# RelWithDebInfo's -O2 -g (the ASan build took 11 of CI's 32 minutes on a 2 GHz Xeon), and the
-# reports still name file and line.
+# RelWithDebInfo's -O2 -g (the ASan build took 11 of CI's 32 minutes on a 2 GHz Xeon); -g1 keeps
+# the line tables that the reports' file and line come from.
 SANITIZER_FLAGS=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
                  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
 

@@ -27,11 +27,6 @@ struct TrajectoryPca {
   double tail_energy(uint32_t k) const;
 };
 
-// Computes up to `max_components` components (fewer when the data has lower rank). When
-// `tail_energy_goal` > 0, computes instead as many as needed to leave at most that much energy
-// out, times `growth` (bounded by max_components): the rate control's search range.
-// Deterministic: identical results whatever `threads` and whatever the processor's caches (see
-// use_machine_independent_blocking).
 // Eigen sizes the blocks of its matrix products (the covariance, the Gram matrix, the refit) from
 // the processor's cache sizes, so the order of their sums, and with it the last bits of the
 // basis, would depend on the machine; the rate control and the quantizer magnify those bits into
@@ -40,6 +35,11 @@ struct TrajectoryPca {
 // compute_trajectory_pca calls it first, so files cooked on any x86-64 machine are the same.
 void use_machine_independent_blocking();
 
+// Computes up to `max_components` components (fewer when the data has lower rank). When
+// `tail_energy_goal` > 0, computes instead as many as needed to leave at most that much energy
+// out, times `growth` (bounded by max_components): the rate control's search range.
+// Deterministic: identical results whatever `threads` and whatever the processor's caches (see
+// use_machine_independent_blocking).
 TrajectoryPca compute_trajectory_pca(const SegmentFrames& frames, uint32_t max_components, unsigned threads,
                                      double tail_energy_goal = 0.0, double growth = 1.0);
 

@@ -149,7 +149,8 @@ template <uint32_t N, int kFit, class Fit>
 // Each kind of row is its own function (noinline), flattened so that the range decoder's bit
 // decoding is inlined into its loop (the hot path of decoding). One function per row kind rather
 // than all of them inlined into one loop over the plan: a call per row costs nothing beside the
-// row's tens of residuals, and compilers take minutes (ten under ASan) over a function that big.
+// row's tens of residuals, and compilers took minutes over one function holding them all (seven
+// under clang's fuzzer instrumentation).
 using RowArguments = void(CoefficientStream&, geometry::ResidualModel*, const geometry::VertexPrediction&,
                           const geometry::VertexPredictionPlan&, int32_t*, uint8_t*);
 
@@ -186,31 +187,30 @@ template <uint32_t N, int kFit>
   s.decoder = decoder;
 }
 
-// The row function for N parallelograms (1..4) and kFit regressors (0..5), on one of the paths.
+// The row function for N parallelograms (1..4) and kFit regressors (0..5) on one of the paths;
+// rows without regressors, or on the path without the fit, need no fit arithmetic.
 enum class FitPath { none, scalar, avx2 };
 
 template <FitPath kPath, uint32_t N, int kFit>
 constexpr RowArguments* row_function() {
-  if constexpr (kFit == 0 || kPath == FitPath::none || kPath == FitPath::scalar) {
-    return &parallelogram_row<N, kPath == FitPath::none ? 0 : kFit>;
-  } else {
+  if constexpr (kPath == FitPath::none || kFit == 0) return &parallelogram_row<N, 0>;
 #if defined(CODDYAC_ROW_FIT_AVX2)
-    return &parallelogram_row_avx2<N, kFit>;
-#else
-    return nullptr;
+  else if constexpr (kPath == FitPath::avx2) return &parallelogram_row_avx2<N, kFit>;
 #endif
-  }
+  else return &parallelogram_row<N, kFit>;
 }
 
+using RowsByRegressors = std::array<RowArguments*, geometry::RowFit::kMaxRegressors + 1>;
+
 template <FitPath kPath, uint32_t N>
-constexpr std::array<RowArguments*, geometry::RowFit::kMaxRegressors + 1> rows_of() {
+constexpr RowsByRegressors rows_of() {
   static_assert(geometry::RowFit::kMaxRegressors == 5, "every regressor count is listed");
   return {row_function<kPath, N, 0>(), row_function<kPath, N, 1>(), row_function<kPath, N, 2>(),
           row_function<kPath, N, 3>(), row_function<kPath, N, 4>(), row_function<kPath, N, 5>()};
 }
 
 template <FitPath kPath>
-constexpr std::array<std::array<RowArguments*, geometry::RowFit::kMaxRegressors + 1>, 4> kParallelogramRows = {
+constexpr std::array<RowsByRegressors, geometry::kMaxParallelograms> kParallelogramRows = {
     rows_of<kPath, 1>(), rows_of<kPath, 2>(), rows_of<kPath, 3>(), rows_of<kPath, 4>()};
 
 // The coefficient residuals of one stream in plan order, the row fit's arithmetic on `kPath`
@@ -224,7 +224,7 @@ void decode_coefficients_on(CoefficientStream& s, const geometry::VertexPredicti
     int32_t* row = &s.values[size_t(entry.row) * s.columns];
     uint8_t* row_magnitude = &s.magnitudes[size_t(entry.row) * s.columns];
     if (entry.kind == geometry::PredictorKind::parallelogram) {
-      const uint32_t n = std::clamp<uint32_t>(entry.parallelograms, 1, 4) - 1;
+      const uint32_t n = std::clamp<uint32_t>(entry.parallelograms, 1, geometry::kMaxParallelograms) - 1;
       const uint32_t fit = std::min<uint32_t>(entry.regressor_count, geometry::RowFit::kMaxRegressors);
       parallelogram_rows[n][fit](s, models, entry, plan, row, row_magnitude);
     } else {
