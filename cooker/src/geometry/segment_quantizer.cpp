@@ -28,6 +28,16 @@ Error step_too_small(const char* what) {
 
 bool usable_step(float step) { return std::isfinite(step) && step > 0.0f; }
 
+// std::nearbyint without the library call (baseline x86-64 has no rounding instruction): adding
+// and subtracting 1.5 * 2^52 rounds in the current rounding mode, exactly like nearbyint, for
+// |x| < 2^51. Larger values come back wrong but still beyond kMaxQuantized, where every caller
+// rejects them; NaN stays NaN.
+inline double round_to_integer(double x) {
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
+  static_assert(double(kMaxQuantized) < kShift / 3.0, "the shift covers the coder's range");
+  return (x + kShift) - kShift;
+}
+
 // log2(1 + r) to within ~0.09 (exponent plus linear mantissa): enough to compare predictors,
 // and far cheaper than std::log2 in the encoder's inner loops.
 inline float approx_log2_1p(double r) {
@@ -84,7 +94,7 @@ double mean_residual_magnitude(const int32_t* values, size_t count, TemporalPred
 bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q, TemporalPredictor& predictor,
                        uint8_t& shift, const uint8_t* above, uint8_t* magnitudes) {
   for (size_t i = 0; i < count; ++i) {
-    const double r = std::nearbyint(x[i]);
+    const double r = round_to_integer(x[i]);
     if (!(std::fabs(r) + 1.0 <= double(kMaxQuantized))) return false;
     q[i] = int32_t(r);
   }
@@ -183,11 +193,22 @@ std::vector<uint8_t> choose_weights(const std::vector<int32_t>& rounded, uint32_
   for (const geometry::VertexPrediction& entry : plan.entries) {
     if (entry.kind != geometry::PredictorKind::parallelogram) continue;
     const int32_t* row = &rounded[size_t(entry.row) * K];
-    for (uint32_t k = 0; k < K; ++k)
-      for (uint32_t w = 0; w < kWeights; ++w) {
-        double r = std::fabs(double(row[k]) - double(geometry::predict_weighted(entry, plan.more_refs.data(), &rounded[k], K, w)));
-        cost[size_t(k) * kWeights + w] += approx_log2_1p(r);
+    const uint32_t* more = plan.more_refs.data() + entry.more;
+    for (uint32_t k = 0; k < K; ++k) {
+      // predict_weighted for every weight from one pass over the parallelograms: its sum is
+      // 4 S_ab + w (S_ab - 2 S_c), linear in w.
+      auto at = [&](uint32_t r) { return int64_t(rounded[size_t(r) * K + k]); };
+      int64_t ab = at(entry.ref[0]) + at(entry.ref[1]), c = at(entry.ref[2]);
+      for (uint32_t i = 1; i < entry.parallelograms; ++i) {
+        ab += at(more[3 * (i - 1)]) + at(more[3 * (i - 1) + 1]);
+        c += at(more[3 * (i - 1) + 2]);
       }
+      for (uint32_t w = 0; w < kWeights; ++w) {
+        const int64_t prediction =
+            geometry::average_weighted_parallelograms(4 * ab + int64_t(w) * (ab - 2 * c), entry.parallelograms);
+        cost[size_t(k) * kWeights + w] += approx_log2_1p(std::fabs(double(row[k]) - double(prediction)));
+      }
+    }
   }
   for (uint32_t k = 0; k < K; ++k)
     for (uint32_t w = 0; w < kWeights; ++w)
@@ -397,7 +418,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
   for (uint32_t i = 0; i < V; ++i)
     for (uint32_t k = 0; k < K; ++k) {
       const double x = (targets ? (*targets)(i, k) : pca.projections(i, k)) * scale;
-      const double q = std::nearbyint(x);
+      const double q = round_to_integer(x);
       if (!(std::fabs(q) + 1.0 <= double(kMaxQuantized))) return step_too_small("coefficient");
       target[size_t(i) * K + k] = x;
       out.values[size_t(i) * K + k] = int32_t(q);
@@ -680,7 +701,7 @@ std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32
   for (uint32_t k = 0; k < K; ++k)
     for (uint32_t i = 0; i < pca.vertex_count; ++i) {
       const double x = pca.projections(i, k) * scale;
-      const double q = std::nearbyint(x);
+      const double q = round_to_integer(x);
       if (!(std::fabs(q) + 1.0 <= double(kMaxQuantized))) return std::nullopt;
       sum += (x - q) * (x - q);
     }
