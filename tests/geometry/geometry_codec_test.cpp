@@ -1,6 +1,7 @@
 // Round trip properties of the geometry codec (encode_geometry -> decode_geometry).
 #include <coddyac/cooker/geometry_encoder.h>
 
+#include "geometry/column_products.h"
 #include "geometry/encoder_common.h"
 #include "geometry/geometry_decoder.h"
 #include "geometry/geometry_format.h"
@@ -519,6 +520,31 @@ TEST(GeometryCodec, FilesDoNotDependOnTheProcessorsCaches) {
     ASSERT_TRUE(encoded) << encoded.error().describe();
     if (first.empty()) first = encoded->bytes;
     EXPECT_EQ(encoded->bytes, first) << "caches " << c.l1 << " " << c.l2 << " " << c.l3;
+  }
+}
+
+TEST(GeometryCodec, FilesDoNotDependOnTheProcessorsVectorWidth) {
+  // The PCA's covariance (or Gram) matrix runs in AVX-512, AVX2 or portable loops, whichever the
+  // processor has: the same file from each, with 3F < V (covariance) and 3F > V (Gram).
+  using cooker::geometry_detail::column_products_path;
+  using cooker::geometry_detail::ColumnProductsPath;
+  const ColumnProductsPath own = column_products_path().load();
+  struct RestorePath {
+    ColumnProductsPath path;
+    ~RestorePath() { column_products_path() = path; }
+  } restore{own};
+  std::vector<ColumnProductsPath> paths{ColumnProductsPath::portable};
+  if (own != ColumnProductsPath::portable) paths.push_back(ColumnProductsPath::avx2);
+  if (own == ColumnProductsPath::avx512) paths.push_back(ColumnProductsPath::avx512);
+  for (const Fixture& fx : {make_irregular_fixture(40, 30, 24), make_irregular_fixture(9, 8, 40)}) {
+    std::vector<uint8_t> first;
+    for (ColumnProductsPath path : paths) {
+      column_products_path() = path;
+      auto encoded = cooker::encode_geometry_for_error(fx.view(), fx.connectivity, 0.1);
+      ASSERT_TRUE(encoded) << encoded.error().describe();
+      if (first.empty()) first = encoded->bytes;
+      EXPECT_EQ(encoded->bytes, first) << "path " << int(path) << ", " << fx.mesh.vertex_count << " vertices";
+    }
   }
 }
 

@@ -1,13 +1,14 @@
 // PCA of the V x 3F trajectory matrix without a full SVD.
 //
-// The small side of the matrix decides: with 3F <= V the 3F x 3F covariance Xc^T Xc is formed
-// (one pass over the data, blocked GEMMs in parallel), otherwise the V x V Gram matrix Xc Xc^T.
+// The small side of the matrix decides: with 3F <= V the 3F x 3F covariance Xc^T Xc is formed,
+// otherwise the V x V Gram matrix Xc Xc^T (column_products.h: the same bits on every processor).
 // Its top eigenpairs come from a dense solver while the matrix is small, else from Lanczos with
 // full reorthogonalisation, which needs only ~2K matrix-vector products for K components. Any
 // orthonormal basis of the top subspace is as good for coding (coefficients are projections), so
 // Ritz vectors that are not fully converged cost a little energy, never correctness.
 #include "geometry/trajectory_pca.h"
 
+#include "geometry/column_products.h"
 #include "geometry/parallel_for.h"
 
 #include <Eigen/Eigenvalues>
@@ -98,28 +99,6 @@ Eigenpairs top_eigenpairs(const Eigen::MatrixXd& m, Eigen::Index count) {
   return lanczos_eigenpairs(m, count);
 }
 
-// Sum of block products `Xc_block^T Xc_block` in block order (so the thread count never changes
-// the rounding), accumulated in double.
-Eigen::MatrixXd covariance(const Eigen::MatrixXf& centered, unsigned threads) {
-  const Eigen::Index rows = centered.rows(), n = centered.cols();
-  const Eigen::Index blocks = (rows + kBlockRows - 1) / kBlockRows;
-  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n);
-  const Eigen::Index wave = std::max<Eigen::Index>(1, threads);
-  std::vector<Eigen::MatrixXf> partial(size_t(std::min(wave, blocks)));
-  for (Eigen::Index first = 0; first < blocks; first += wave) {
-    const Eigen::Index in_wave = std::min(wave, blocks - first);
-    parallel_for(size_t(in_wave), threads, [&](size_t i) {
-      const Eigen::Index begin = (first + Eigen::Index(i)) * kBlockRows;
-      const Eigen::Index size = std::min(kBlockRows, rows - begin);
-      auto block = centered.middleRows(begin, size);
-      partial[i].setZero(n, n);
-      partial[i].selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
-    });
-    for (Eigen::Index i = 0; i < in_wave; ++i) sum += partial[size_t(i)].cast<double>();
-  }
-  return sum.selfadjointView<Eigen::Lower>();
-}
-
 // Orthonormalises the columns in place (modified Gram-Schmidt, twice); drops null columns.
 Eigen::MatrixXd orthonormal_columns(Eigen::MatrixXd v) {
   Eigen::Index kept = 0;
@@ -162,29 +141,55 @@ TrajectoryPca compute_trajectory_pca(const SegmentFrames& frames, uint32_t max_c
   pca.vertex_count = V;
   pca.frame_count = F;
 
-  // Trajectory matrix (V x 3F) and bounding box.
+  // Trajectory matrix (V x 3F), centred, with the bounding box, the mean and the energy, a frame
+  // (three columns) per work item: every sum runs in vertex order, whatever the thread count.
   Eigen::MatrixXf x(V, n);
-  float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
-                 std::numeric_limits<float>::max()};
-  float hi[3] = {-lo[0], -lo[1], -lo[2]};
+  pca.mean.assign(size_t(n), 0.0);
+  std::vector<double> column_energy(size_t(n), 0.0);
+  std::vector<float> frame_bounds(size_t(F) * 6);  // per frame: lo[3], hi[3]
   const float* p = frames.positions.data();
-  for (uint32_t f = 0; f < F; ++f)
+  parallel_for(F, threads, [&](size_t f) {
+    const float* frame = p + f * V * 3;
+    float* columns[3] = {x.data() + 3 * f * V, x.data() + (3 * f + 1) * V, x.data() + (3 * f + 2) * V};
+    float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+                   std::numeric_limits<float>::max()};
+    float hi[3] = {-lo[0], -lo[1], -lo[2]};
+    double sum[3] = {0.0, 0.0, 0.0};
     for (uint32_t i = 0; i < V; ++i)
       for (int a = 0; a < 3; ++a) {
-        float value = p[(size_t(f) * V + i) * 3 + size_t(a)];
-        x(i, 3 * Eigen::Index(f) + a) = value;
+        const float value = frame[3 * size_t(i) + size_t(a)];
+        columns[a][i] = value;
         lo[a] = std::min(lo[a], value);
         hi[a] = std::max(hi[a], value);
+        sum[a] += double(value);
       }
+    for (int a = 0; a < 3; ++a) {
+      const size_t j = 3 * f + size_t(a);
+      pca.mean[j] = sum[a] / double(V);
+      const float mean = float(pca.mean[j]);
+      double energy = 0.0;
+      for (uint32_t i = 0; i < V; ++i) {
+        columns[a][i] -= mean;
+        energy += double(columns[a][i]) * double(columns[a][i]);
+      }
+      column_energy[j] = energy;
+      frame_bounds[6 * f + size_t(a)] = lo[a];
+      frame_bounds[6 * f + 3 + size_t(a)] = hi[a];
+    }
+  });
   double diagonal = 0.0;
-  for (int a = 0; a < 3; ++a) diagonal += double(hi[a] - lo[a]) * double(hi[a] - lo[a]);
+  for (int a = 0; a < 3; ++a) {
+    float lo = std::numeric_limits<float>::max(), hi = -lo;
+    for (uint32_t f = 0; f < F; ++f) {
+      lo = std::min(lo, frame_bounds[6 * size_t(f) + size_t(a)]);
+      hi = std::max(hi, frame_bounds[6 * size_t(f) + 3 + size_t(a)]);
+    }
+    diagonal += double(hi - lo) * double(hi - lo);
+  }
   diagonal = std::sqrt(diagonal);
   pca.diagonal = diagonal > 0.0 && std::isfinite(diagonal) ? diagonal : 1.0;
-
-  pca.mean.assign(size_t(n), 0.0);
-  for (Eigen::Index j = 0; j < n; ++j) pca.mean[size_t(j)] = x.col(j).cast<double>().sum() / double(V);
-  for (Eigen::Index j = 0; j < n; ++j) x.col(j).array() -= float(pca.mean[size_t(j)]);
-  pca.centered_energy = x.cast<double>().squaredNorm();
+  pca.centered_energy = 0.0;
+  for (double e : column_energy) pca.centered_energy += e;
 
   const Eigen::Index rank_bound = std::min<Eigen::Index>(n, V > 0 ? V - 1 : 0);
   Eigen::Index wanted = std::min<Eigen::Index>(max_components, rank_bound);
@@ -195,7 +200,9 @@ TrajectoryPca compute_trajectory_pca(const SegmentFrames& frames, uint32_t max_c
   }
 
   const bool use_covariance = n <= Eigen::Index(V);
-  const Eigen::MatrixXd m = use_covariance ? covariance(x, threads) : (x * x.transpose()).cast<double>().eval();
+  // x is column-major: x^T x reads it as V rows of n, x x^T as n rows of V.
+  const Eigen::MatrixXd m = use_covariance ? column_products(x.data(), V, size_t(n), 1, V, threads)
+                                           : column_products(x.data(), size_t(n), V, V, 1, threads);
 
   // How many components: all requested, or (rate control) enough to reach the tail goal.
   Eigenpairs pairs;

@@ -1,0 +1,138 @@
+// column_products: blocks of rows packed by panels of 32 columns (zero-padded), then, per panel
+// (one work item each, largest first), register tiles of a few rows by two vectors whose float
+// sums stay in registers over the block's rows and are then added to the double total. See
+// column_products.h for the order of operations that makes every path give the same bits.
+#include "geometry/column_products.h"
+
+#include "geometry/parallel_for.h"
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+namespace coddyac::cooker::geometry_detail {
+
+namespace {
+
+constexpr size_t kPanel = 32;       // output columns per work item: two AVX-512 vectors
+
+using Vector4 = float __attribute__((vector_size(16)));
+using Vector8 = float __attribute__((vector_size(32)));
+using Vector16 = float __attribute__((vector_size(64)));
+
+// A block's rows packed by panels, [column / kPanel][row][column % kPanel], so that the loops
+// below read memory in order (a padded row of 1,200 columns is 4.8 kB long: too long a stride for
+// the processor's prefetchers).
+struct PackedBlock {
+  size_t rows = 0;
+  const float* panels = nullptr;
+};
+
+// For the tile of kRows rows by two vectors at (a, c), c in the panel at b: the sum over the
+// block's rows i, in order, of M[i][a + r] * M[i][c + j], in float, added in double to
+// total(c + j, a + r) (column-major, `columns` rows; entries outside the matrix skipped).
+template <class V, int kRows>
+[[gnu::always_inline]] inline void add_tile(const PackedBlock& block, size_t a, size_t b, size_t c, double* total,
+                                            size_t columns) {
+  constexpr size_t kLanes = sizeof(V) / sizeof(float);
+  // No helper functions taking or returning vectors: their ABI would differ between targets.
+  V low[kRows] = {}, high[kRows] = {};
+  const float* tile = block.panels + a / kPanel * block.rows * kPanel + a % kPanel;
+  const float* panel = block.panels + b / kPanel * block.rows * kPanel + (c - b);
+  for (size_t i = 0; i < block.rows; ++i, tile += kPanel, panel += kPanel) {
+    V row_low, row_high;
+    std::memcpy(&row_low, panel, sizeof(V));
+    std::memcpy(&row_high, panel + kLanes, sizeof(V));
+    for (int r = 0; r < kRows; ++r) {
+      const V x = tile[r] - V{};  // a broadcast (x - 0 is x, so the compiler drops the subtraction)
+      low[r] = low[r] + x * row_low;
+      high[r] = high[r] + x * row_high;
+    }
+  }
+  for (int r = 0; r < kRows && a + size_t(r) < columns; ++r) {
+    double* column = total + (a + size_t(r)) * columns;
+    for (size_t j = 0; j < kLanes && c + j < columns; ++j) column[c + j] += double(low[r][j]);
+    for (size_t j = 0; j < kLanes && c + kLanes + j < columns; ++j) column[c + kLanes + j] += double(high[r][j]);
+  }
+}
+
+// The panel of columns [b, b + kPanel): every tile that holds an entry (a, c) with a <= c. Its
+// tiles sweep the block's rows one after another: the panel's rows (up to 256 kB) stay in L2.
+template <class V, int kRows>
+[[gnu::always_inline]] inline void add_panel(const PackedBlock& block, size_t b, double* total, size_t columns) {
+  constexpr size_t kTileColumns = 2 * sizeof(V) / sizeof(float);
+  static_assert(kPanel % kTileColumns == 0 && kPanel % kRows == 0, "tiles divide the panel");
+  for (size_t c = b; c < b + kPanel; c += kTileColumns)
+    for (size_t a = 0; a < c + kTileColumns; a += size_t(kRows)) add_tile<V, kRows>(block, a, b, c, total, columns);
+}
+
+using PanelFunction = void (*)(const PackedBlock&, size_t, double*, size_t);
+
+void add_panel_portable(const PackedBlock& block, size_t b, double* total, size_t columns) {
+  add_panel<Vector4, 4>(block, b, total, columns);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2"), gnu::flatten]] void add_panel_avx2(const PackedBlock& block, size_t b, double* total,
+                                                          size_t columns) {
+  add_panel<Vector8, 4>(block, b, total, columns);
+}
+[[gnu::target("avx512f"), gnu::flatten]] void add_panel_avx512(const PackedBlock& block, size_t b, double* total,
+                                                               size_t columns) {
+  add_panel<Vector16, 8>(block, b, total, columns);
+}
+#endif
+
+PanelFunction panel_function(ColumnProductsPath path) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (path == ColumnProductsPath::avx512) return add_panel_avx512;
+  if (path == ColumnProductsPath::avx2) return add_panel_avx2;
+#endif
+  (void)path;
+  return add_panel_portable;
+}
+
+ColumnProductsPath widest_path() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx512f")) return ColumnProductsPath::avx512;
+  if (__builtin_cpu_supports("avx2")) return ColumnProductsPath::avx2;
+#endif
+  return ColumnProductsPath::portable;
+}
+
+}  // namespace
+
+std::atomic<ColumnProductsPath>& column_products_path() {
+  static std::atomic<ColumnProductsPath> path{widest_path()};
+  return path;
+}
+
+Eigen::MatrixXd column_products(const float* m, size_t rows, size_t columns, size_t row_step, size_t column_step,
+                                unsigned threads) {
+  Eigen::MatrixXd total = Eigen::MatrixXd::Zero(Eigen::Index(columns), Eigen::Index(columns));
+  if (columns == 0 || rows == 0) return total;
+  const size_t padded = (columns + kPanel - 1) / kPanel * kPanel;
+  const size_t panels = padded / kPanel;
+  std::vector<float> packed(std::min(rows, kColumnProductBlockRows) * padded);
+  const PanelFunction add_panel_of = panel_function(column_products_path().load());
+  for (size_t first = 0; first < rows; first += kColumnProductBlockRows) {
+    const size_t count = std::min(kColumnProductBlockRows, rows - first);
+    parallel_for(panels, threads, [&](size_t p) {
+      float* out = &packed[p * count * kPanel];
+      for (size_t i = 0; i < count; ++i, out += kPanel)
+        for (size_t j = 0; j < kPanel; ++j) {
+          const size_t column = p * kPanel + j;
+          out[j] = column < columns ? m[(first + i) * row_step + column * column_step] : 0.0f;
+        }
+    });
+    const PackedBlock block{count, packed.data()};
+    // Largest panels first, so that the threads finish together.
+    parallel_for(panels, threads,
+                 [&](size_t i) { add_panel_of(block, (panels - 1 - i) * kPanel, total.data(), columns); });
+  }
+  for (size_t a = 0; a < columns; ++a)
+    for (size_t c = a + 1; c < columns; ++c) total(Eigen::Index(a), Eigen::Index(c)) = total(Eigen::Index(c), Eigen::Index(a));
+  return total;
+}
+
+}  // namespace coddyac::cooker::geometry_detail
