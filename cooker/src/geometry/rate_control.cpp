@@ -3,10 +3,13 @@
 // The PCA is computed once, for the largest K worth considering (enough components to bring the
 // truncation error under the budget, and half as many again). For a candidate (K, Q/D ratio), the
 // largest coefficient step D whose estimated error fits the budget is found by bisection: the
-// estimate (segment_quantizer.h) costs O(V K + K F), no reconstruction. Only each candidate's final
-// steps are entropy coded, to compare sizes. K is searched coarse to fine (the size is close to
-// unimodal in K), the ratio around the high-rate optimum V Q^2 = F D^2. The winner is decoded and
-// its exact error measured; when the estimate was optimistic the steps shrink until it fits.
+// estimate (segment_quantizer.h) costs O(V K + K F), no reconstruction. The rate-distortion
+// quantizer then needs a smaller D than rounding to nearest, by a share that varies little between
+// candidates: measured on the middle candidate, it starts the others' searches, most of which then
+// need one quantization. Only each candidate's final steps are entropy coded, to compare sizes.
+// K is searched coarse to fine (the size is close to unimodal in K), the ratio around the
+// high-rate optimum V Q^2 = F D^2. The winner is decoded and its exact error measured; when the
+// estimate was optimistic the steps shrink until it fits.
 // Candidates run in parallel; each is computed independently and ties break on K, so the output
 // is byte-identical whatever the thread count.
 #include <coddyac/cooker/geometry_encoder.h>
@@ -35,6 +38,13 @@ constexpr double kMinStep = 1e-7, kMaxStep = 0.25;
 constexpr int kBisectionSteps = 14;
 constexpr int kRdoIterations = 5;
 constexpr double kRdoCloseEnough = 0.985;
+constexpr double kRdoBracket = 1.002;  // stop once the largest fitting and smallest failing D are this close
+// Where the rate-distortion search starts, below the calibrated D: a first quantization that
+// fits ends the search when its error is close enough; one that does not costs another.
+constexpr double kRdoStartMargin = 0.997;
+// Before any calibration: the share measured on the shared sequences and generated sheets lies
+// between 0.86 (horse) and 0.93 (cow).
+constexpr double kUncalibratedRdoStart = 0.89;
 constexpr double kMaxGrowth = 1.05;  // the final step growth towards the exact target, per round
 constexpr int kGrowthRounds = 3;  // stop the secant steps once the error is this close
 
@@ -46,6 +56,7 @@ struct Candidate {
   size_t bytes = ~size_t(0);
   std::vector<size_t> stream_bytes;  // of each coder stream (stream_sizes)
   bool feasible = false;
+  double rdo_scale = 1.0;  // the final D over the rounded-to-nearest D (Search::calibrate)
 };
 
 class Search {
@@ -54,6 +65,12 @@ class Search {
   Search(const TrajectoryPca& pca, const geometry::VertexPredictionPlan& plan, double budget, uint8_t fit_streams)
       : pca_(pca), plan_(plan), budget_(budget), fit_streams_(fit_streams),
         balance_(std::sqrt(double(pca.frame_count) / double(std::max(1u, pca.vertex_count)))) {}
+
+  // Starts every later evaluate() at this share of the rounded-to-nearest D: the share a
+  // candidate's search ended at (Candidate::rdo_scale), which varies little between candidates.
+  void calibrate(const Candidate& c) {
+    if (c.feasible) rdo_start_ = c.rdo_scale * kRdoStartMargin;
+  }
 
   double basis_step_for(double coefficient_step, double ratio) const {
     return std::clamp(coefficient_step * ratio * balance_, kMinStep, kMaxStep);
@@ -102,30 +119,48 @@ class Search {
         (fits(mid) ? lo : hi) = mid;
       }
     }
-    // The rate-distortion quantizer trades error for bits: shrink D until its error fits too,
-    // by secant steps on "error above the truncation grows as D^2".
+    // The rate-distortion quantizer trades error for bits: from the rounded step scaled by the
+    // calibration, find the largest D whose error fits, by secant steps on "error above the
+    // truncation grows as D^2" until the search is bracketed, then by interpolation in the bracket.
     const double tail = pca_.tail_energy(K);
-    double d = std::exp(lo);
+    const double rounded_d = std::exp(lo);
+    const double aim = goal * 0.5 * (1.0 + kRdoCloseEnough);  // the middle of the accepted errors
+    double d = std::max(kMinStep, rounded_d * rdo_start_);
     std::optional<QuantizedSegment> best;
     double best_d = 0.0;
+    double over_d = 0.0, over_error = 0.0;  // the smallest D tried whose error was over the goal
     for (int iteration = 0; iteration < kRdoIterations; ++iteration) {
       auto q = quantized(K, d, basis_step_for(d, ratio));
       if (!q) break;
-      const bool fit = q->error <= goal;
-      if (fit && d > best_d) {
-        best_d = d;
-        best = std::move(q);
-        if (best->error >= goal * kRdoCloseEnough) break;
+      if (q->error <= goal) {
+        if (d > best_d) {
+          best_d = d;
+          best = std::move(q);
+          if (best->error >= goal * kRdoCloseEnough) break;
+        }
+      } else if (over_d == 0.0 || d < over_d) {
+        over_d = d;
+        over_error = q->error;
       }
-      const double excess = (fit ? best->error : q->error) - tail;
-      double factor = excess > 0.0 ? std::sqrt((goal - tail) / excess) : 1.5;
-      factor = std::clamp(factor, 0.6, 1.5);
-      if (fit && factor <= 1.0) break;
-      d = std::max(kMinStep, d * (fit ? std::min(factor, 1.5) : std::min(factor, 0.995)));
+      double next;
+      if (best && over_d > 0.0) {
+        if (over_d <= best_d * kRdoBracket) break;
+        const double low = std::log(std::max(best->error - tail, 1e-300)),
+                     high = std::log(std::max(over_error - tail, 1e-300)), wanted = std::log(aim - tail);
+        const double t = high > low ? std::clamp((wanted - low) / (high - low), 0.1, 0.9) : 0.5;
+        next = std::exp(std::log(best_d) + t * (std::log(over_d) - std::log(best_d)));
+      } else {
+        const double excess = (best ? best->error : q->error) - tail;
+        const double factor = std::clamp(excess > 0.0 ? std::sqrt((aim - tail) / excess) : 1.5, 0.6, 1.5);
+        if (best && factor <= 1.0) break;
+        next = d * (best ? factor : std::min(factor, 0.995));
+      }
+      d = std::max(kMinStep, next);
       if (best && d <= best_d) break;
     }
     if (!best) return c;
     c.coefficient_step = best_d;
+    c.rdo_scale = best_d / rounded_d;
     c.basis_step = basis_step_for(best_d, ratio);
     const std::vector<uint8_t> bytes = write_segment(pca_, best->basis, best->coefficients, plan_);
     c.bytes = bytes.size();
@@ -146,6 +181,7 @@ class Search {
   double budget_;
   uint8_t fit_streams_;
   double balance_;
+  double rdo_start_ = kUncalibratedRdoStart;
 };
 
 bool better(const Candidate& a, const Candidate& b) {
@@ -177,10 +213,10 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   const uint32_t max_bases = GeometryLimits{}.max_bases;
   const TrajectoryPca pca =
       compute_trajectory_pca(frames, max_bases, threads, budget * kBudgetShare * 0.5, 1.5);
-  const Search with_fit(pca, *plan, budget, options.row_fit == RowFit::never ? 0 : geometry::kFitInEveryStream),
+  Search with_fit(pca, *plan, budget, options.row_fit == RowFit::never ? 0 : geometry::kFitInEveryStream),
       without_fit(pca, *plan, budget, 0);
   std::optional<Search> some_fit;  // the fit in some streams only
-  const Search* search = &with_fit;
+  Search* search = &with_fit;
 
   const uint32_t available = pca.component_count();
   uint32_t first = 0;
@@ -217,11 +253,13 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
     // The row fit pays where the mesh is irregular; on near-ideal parallelograms with noisy
     // coefficients it can cost, more often in the high coefficients' streams than in the low
     // ones'. Decided stream by stream (streams_where_the_fit_pays) on the middle of the scan,
-    // coded both ways (in parallel).
+    // coded both ways (in parallel). The middle candidate also calibrates the other searches.
+    const uint32_t middle = ks[points / 2];
     if (options.row_fit == RowFit::where_it_pays) {
-      const uint32_t k = ks[points / 2];
       Candidate both[2];
-      parallel_for(2, threads, [&](size_t i) { both[i] = (i ? without_fit : with_fit).evaluate(k, 1.0); });
+      parallel_for(2, threads, [&](size_t i) { both[i] = (i ? without_fit : with_fit).evaluate(middle, 1.0); });
+      with_fit.calibrate(both[0]);
+      without_fit.calibrate(both[1]);
       uint8_t fit_streams = geometry::kFitInEveryStream;
       if (both[0].feasible && both[1].feasible)
         fit_streams = streams_where_the_fit_pays(both[0].stream_bytes, both[1].stream_bytes);
@@ -229,13 +267,19 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
         fit_streams = 0;
       if (fit_streams == 0) {
         search = &without_fit;
-        evaluated[{k, 1.0}] = both[1];
+        evaluated[{middle, 1.0}] = both[1];
       } else if (!both[0].feasible ||
                  geometry::fit_in_every_stream(fit_streams, uint32_t(both[0].stream_bytes.size()))) {
-        evaluated[{k, 1.0}] = both[0];
+        evaluated[{middle, 1.0}] = both[0];
       } else {
-        search = &some_fit.emplace(pca, *plan, budget, fit_streams);
+        // Mixed: the middle candidate is evaluated again with the fit in some streams only.
+        Search& mixed = some_fit.emplace(pca, *plan, budget, fit_streams);
+        mixed.calibrate(both[0]);
+        search = &mixed;
       }
+    } else {
+      run({{middle, 1.0}});
+      with_fit.calibrate(evaluated[{middle, 1.0}]);
     }
     std::vector<std::pair<uint32_t, double>> wanted;
     for (uint32_t k : ks) wanted.push_back({k, 1.0});
