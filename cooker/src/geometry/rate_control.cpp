@@ -79,7 +79,7 @@ class Search {
   // Error estimate with the coefficients rounded to nearest (cheap: no coding order, no refit of
   // the coefficients, only of the error terms).
   std::optional<double> rounded_error(uint32_t K, double coefficient_step, double basis_step) const {
-    auto basis = quantize_basis(pca_, K, basis_step, 0.0);
+    auto basis = round_basis(pca_, K, basis_step);
     if (!basis) return std::nullopt;
     auto coefficient_error = rounded_coefficient_error(pca_, basis->basis_count, coefficient_step);
     if (!coefficient_error) return std::nullopt;

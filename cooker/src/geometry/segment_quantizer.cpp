@@ -91,13 +91,15 @@ double mean_residual_magnitude(const int32_t* values, size_t count, TemporalPred
 // bits + lambda (x - q)^2 in coding order, the models evolving as the writer's will.
 // `above` as in geometry::temporal_context; the residual magnitudes go to `magnitudes` (count
 // bytes; with lambda > 0 only).
+// Without `coded` only the rounding: the predictor and shift are left alone.
 bool quantize_temporal(const double* x, size_t count, double lambda, int32_t* q, TemporalPredictor& predictor,
-                       uint8_t& shift, const uint8_t* above, uint8_t* magnitudes) {
+                       uint8_t& shift, const uint8_t* above, uint8_t* magnitudes, bool coded = true) {
   for (size_t i = 0; i < count; ++i) {
     const double r = round_to_integer(x[i]);
     if (!(std::fabs(r) + 1.0 <= double(kMaxQuantized))) return false;
     q[i] = int32_t(r);
   }
+  if (!coded) return true;
   predictor = choose_temporal_predictor(q, count);
   shift = uint8_t(geometry::shift_for_mean_magnitude(mean_residual_magnitude(q, count, predictor)));
   if (!(lambda > 0.0)) return true;
@@ -135,8 +137,11 @@ std::vector<double> coefficient_energies(const QuantizedCoefficients& coefficien
   return energy;
 }
 
-Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
-                                      double lambda, const std::vector<double>* coefficient_energy) {
+namespace {
+
+// quantize_basis, or with `coded` false round_basis.
+Result<QuantizedBasis> quantize_basis_for(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
+                                          double lambda, const std::vector<double>* coefficient_energy, bool coded) {
   const size_t values = size_t(pca.frame_count) * 3;
   const uint32_t K = std::min(basis_count, pca.component_count());
   QuantizedBasis out;
@@ -159,7 +164,7 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
   const uint32_t S = std::max(1u, std::min(choose_stream_count(pca.vertex_count, pca.frame_count, K), geometry::kMaxStreams));
   std::vector<uint8_t> magnitudes(values * (size_t(K) + 1), 0);
   if (!quantize_temporal(x.data(), values, lambda, out.mean.data(), out.predictors[0], out.shifts[0], nullptr,
-                         magnitudes.data()))
+                         magnitudes.data(), coded))
     return step_too_small("mean");
 
   const double sqrt_frames = std::sqrt(double(pca.frame_count));
@@ -175,10 +180,21 @@ Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_c
     const uint32_t j = k + 1;
     const uint8_t* above = j > S ? &magnitudes[size_t(j - S) * values] : nullptr;
     if (!quantize_temporal(x.data(), values, lambda, &out.basis[size_t(k) * values], out.predictors[j],
-                           out.shifts[j], above, &magnitudes[size_t(j) * values]))
+                           out.shifts[j], above, &magnitudes[size_t(j) * values], coded))
       return step_too_small("basis");
   }
   return out;
+}
+
+}  // namespace
+
+Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
+                                      double lambda, const std::vector<double>* coefficient_energy) {
+  return quantize_basis_for(pca, basis_count, basis_step, lambda, coefficient_energy, true);
+}
+
+Result<QuantizedBasis> round_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step) {
+  return quantize_basis_for(pca, basis_count, basis_step, 0.0, nullptr, false);
 }
 
 namespace {
@@ -193,19 +209,11 @@ std::vector<uint8_t> choose_weights(const std::vector<int32_t>& rounded, uint32_
   for (const geometry::VertexPrediction& entry : plan.entries) {
     if (entry.kind != geometry::PredictorKind::parallelogram) continue;
     const int32_t* row = &rounded[size_t(entry.row) * K];
-    const uint32_t* more = plan.more_refs.data() + entry.more;
     for (uint32_t k = 0; k < K; ++k) {
-      // predict_weighted for every weight from one pass over the parallelograms: its sum is
-      // 4 S_ab + w (S_ab - 2 S_c), linear in w.
-      auto at = [&](uint32_t r) { return int64_t(rounded[size_t(r) * K + k]); };
-      int64_t ab = at(entry.ref[0]) + at(entry.ref[1]), c = at(entry.ref[2]);
-      for (uint32_t i = 1; i < entry.parallelograms; ++i) {
-        ab += at(more[3 * (i - 1)]) + at(more[3 * (i - 1) + 1]);
-        c += at(more[3 * (i - 1) + 2]);
-      }
+      // predict_weighted for every weight from one pass over the parallelograms.
+      const geometry::ParallelogramSums sums = geometry::parallelogram_sums(entry, plan.more_refs.data(), &rounded[k], K);
       for (uint32_t w = 0; w < kWeights; ++w) {
-        const int64_t prediction =
-            geometry::average_weighted_parallelograms(4 * ab + int64_t(w) * (ab - 2 * c), entry.parallelograms);
+        const int64_t prediction = geometry::weighted_prediction(sums, entry.parallelograms, w);
         cost[size_t(k) * kWeights + w] += approx_log2_1p(std::fabs(double(row[k]) - double(prediction)));
       }
     }
@@ -254,7 +262,15 @@ class RowPredictor {
   }
 
   int64_t predict(uint32_t k) {
-    prior_ = geometry::predict_weighted(entry_, plan_.more_refs.data(), values_ + k, K_, weights_[k]);
+    if (entry_.kind == geometry::PredictorKind::parallelogram) {
+      const geometry::ParallelogramSums sums =
+          geometry::parallelogram_sums(entry_, plan_.more_refs.data(), values_ + k, K_);
+      prior_ = geometry::weighted_prediction(sums, entry_.parallelograms, weights_[k]);
+      bend_ = sums.ab - 2 * sums.c;
+    } else {
+      prior_ = geometry::predict_value(entry_, values_ + k, K_);
+      bend_ = 0;
+    }
     if constexpr (kN == 0) {
       return prior_;
     } else {
@@ -267,6 +283,8 @@ class RowPredictor {
       return fits_[stream_].template refine<kN>(prior_, x_);
     }
   }
+  // The last predict()'s prediction_bend.
+  int64_t bend() const { return bend_; }
   // The value chosen for the coefficient of the last predict().
   void commit(int32_t value) {
     if constexpr (kN > 0)
@@ -282,12 +300,18 @@ class RowPredictor {
   uint8_t fit_streams_;
   const uint8_t* weights_;
   const double* fit_terms_;
-  int64_t prior_ = 0;
+  int64_t prior_ = 0, bend_ = 0;
   uint32_t k_ = 0, stream_ = 0;
   bool fitted_ = false;  // the last predict()'s stream has the fit
   double x_[kN > 0 ? kN : 1] = {};
   Fit fits_[kN > 0 ? geometry::kMaxStreams : 1];
 };
+
+// geometry::bend_activity from a bend already computed (RowPredictor::bend).
+inline uint32_t bend_activity(const geometry::VertexPrediction& entry, int64_t bend, int shift) {
+  return entry.kind == geometry::PredictorKind::parallelogram ? geometry::bend_activity_of(entry.parallelograms, bend, shift)
+                                                              : 0;
+}
 
 // Calls f(predictor) with the RowPredictor for the entry's row.
 template <class Fit, class F>
@@ -455,15 +479,13 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
     geometry::RowActivity own_of_stream[geometry::kMaxStreams];
     for (uint32_t k = 0; k < K; ++k) {
       geometry::RowActivity& own = own_of_stream[layout.stream_of_coefficient(k)];
-      const int context =
-          neighbourhood.context(k, own, geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, out.shifts[k]));
       const int64_t prediction = predictor.predict(k);
+      const int shift = out.shifts[k];
+      const int context = neighbourhood.context(k, own, bend_activity(entry, predictor.bend(), shift));
       const double low = std::floor(x[k]);
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
       const int32_t r_low = int32_t(int64_t(low) - prediction);
-      const int shift = out.shifts[k];
-      const int sign_context =
-          geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
+      const int sign_context = geometry::sign_context(prediction, predictor.bend());
       const float j_low =
           residual_cost(context_models[k], context, r_low, shift, sign_context) + lambda_f * d_low * d_low;
       const float j_high =
@@ -518,9 +540,8 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
         const int64_t prediction = predictor.predict(k);
         predictor.commit(row[k]);
         const int32_t residual = int32_t(int64_t(row[k]) - prediction);
-        const int sign_context =
-            geometry::sign_context(prediction, geometry::prediction_bend(entry, plan.more_refs.data(), q + k, K));
-        const uint32_t bend = geometry::bend_activity(entry, plan.more_refs.data(), q + k, K, coefficients.shifts[k]);
+        const int sign_context = geometry::sign_context(prediction, predictor.bend());
+        const uint32_t bend = bend_activity(entry, predictor.bend(), coefficients.shifts[k]);
         geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
                                 coefficients.shifts[k], sign_context);
         row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);

@@ -71,6 +71,10 @@ inline constexpr double kCoefficientLambda = 10.0;
 Result<QuantizedBasis> quantize_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
                                       double lambda = kCoefficientLambda,
                                       const std::vector<double>* coefficient_energy = nullptr);
+// The mean and basis values of quantize_basis with lambda 0 (rounded to nearest), without the
+// temporal predictors and shifts that only a writer needs: for error estimates
+// (refit_to_quantized_basis), at a fraction of the cost.
+Result<QuantizedBasis> round_basis(const TrajectoryPca& pca, uint32_t basis_count, double basis_step);
 // `streams` 0: choose_stream_count.
 // Closed loop in coding order: every prediction uses the values already chosen, exactly what the
 // decoder will have, so the error of each value is below one step (half a step with lambda 0).

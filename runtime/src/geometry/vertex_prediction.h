@@ -107,6 +107,27 @@ inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* m
   return average_weighted_parallelograms(sum, entry.parallelograms);
 }
 
+// A parallelogram entry's sums over its parallelograms: ab of ref0 + ref1, c of ref2. Its weighted
+// prediction is average_weighted_parallelograms(4 ab + w (ab - 2 c)) (predict_weighted for every
+// weight) and its bend ab - 2 c (prediction_bend): one pass over the parallelograms for both.
+struct ParallelogramSums {
+  int64_t ab = 0, c = 0;
+};
+inline ParallelogramSums parallelogram_sums(const VertexPrediction& entry, const uint32_t* more_refs,
+                                            const int32_t* values, uint32_t stride) {
+  auto at = [&](uint32_t row) { return int64_t(values[size_t(row) * stride]); };
+  ParallelogramSums sums{at(entry.ref[0]) + at(entry.ref[1]), at(entry.ref[2])};
+  const uint32_t* m = more_refs + entry.more;
+  for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) {
+    sums.ab += at(m[0]) + at(m[1]);
+    sums.c += at(m[2]);
+  }
+  return sums;
+}
+inline int64_t weighted_prediction(const ParallelogramSums& sums, uint32_t parallelograms, uint32_t weight) {
+  return average_weighted_parallelograms(4 * sums.ab + int64_t(weight) * (sums.ab - 2 * sums.c), parallelograms);
+}
+
 // The predictions of all K coefficients of one entry's row at once (predict_weighted for each k;
 // they read only earlier rows). `values` is the V x K matrix, `weights` K, `out` K.
 inline void predict_row(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values, uint32_t K,
