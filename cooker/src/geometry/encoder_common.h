@@ -21,14 +21,16 @@ struct MeasuredError {
 MeasuredError measure_error(const SegmentFrames& frames, const DecodedSegment& segment, unsigned threads);
 
 // Denominator of the KG error: sum over frames of |p_i - centroid of frame f|^2 (with the
-// vertex weights, in both the sum and the centroid: the source vertices' KG error).
-double kg_denominator(const SegmentFrames& frames);
+// vertex weights, in both the sum and the centroid: the source vertices' KG error). Summed frame
+// by frame, then in frame order: the same whatever the thread count.
+double kg_denominator(const SegmentFrames& frames, unsigned threads);
 // Sum of the vertex weights (vertex_count without weights).
 double total_weight(const SegmentFrames& frames);
 
-// Decodes `bytes` (as the runtime will) and fills the result's error fields from that.
+// Decodes `bytes` (as the runtime will) and fills the result's error fields from that
+// (`denominator`: kg_denominator(frames), which callers that check several encodings compute once).
 Result<GeometryEncodeResult> finish_encoding(const SegmentFrames& frames, const geometry::VertexPredictionPlan& plan,
                                              std::vector<uint8_t> bytes, const GeometryParams& params,
-                                             unsigned threads);
+                                             double denominator, unsigned threads);
 
 }  // namespace coddyac::cooker::geometry_detail

@@ -9,11 +9,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 namespace coddyac::cooker {
 
 namespace geometry_detail {
+
+namespace {
+
+// No NaN or infinity: the exponent bits not all set. Branch-free over chunks, so it vectorises
+// (a 36,000-vertex x 400-frame segment has 43 M values).
+bool all_finite(std::span<const float> values) {
+  constexpr size_t kChunk = 4096;
+  for (size_t first = 0; first < values.size(); first += kChunk) {
+    const size_t end = std::min(values.size(), first + kChunk);
+    uint32_t infinite = 0;
+    for (size_t i = first; i < end; ++i) {
+      uint32_t bits;
+      std::memcpy(&bits, &values[i], sizeof bits);
+      infinite |= uint32_t((bits & 0x7F800000u) == 0x7F800000u);
+    }
+    if (infinite) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 Result<void> validate_frames(const SegmentFrames& frames, const DecodedConnectivity& connectivity) {
   if (frames.vertex_count == 0 || frames.frame_count == 0)
@@ -32,8 +54,7 @@ Result<void> validate_frames(const SegmentFrames& frames, const DecodedConnectiv
                                                        " floats for " + std::to_string(frames.frame_count) +
                                                        " frames of " + std::to_string(frames.vertex_count) +
                                                        " vertices");
-  for (float v : frames.positions)
-    if (!std::isfinite(v)) return make_error(ErrorCode::invalid_argument, "geometry: position not finite");
+  if (!all_finite(frames.positions)) return make_error(ErrorCode::invalid_argument, "geometry: position not finite");
   if (!frames.weights.empty()) {
     if (frames.weights.size() != frames.vertex_count)
       return make_error(ErrorCode::invalid_argument, "geometry: " + std::to_string(frames.weights.size()) +
@@ -80,19 +101,23 @@ double total_weight(const SegmentFrames& frames) {
   return sum;
 }
 
-double kg_denominator(const SegmentFrames& frames) {
+double kg_denominator(const SegmentFrames& frames, unsigned threads) {
   const uint32_t V = frames.vertex_count;
   const double weight_sum = total_weight(frames);
-  double sum = 0.0;
-  for (uint32_t f = 0; f < frames.frame_count; ++f) {
-    const float* p = &frames.positions[size_t(f) * V * 3];
+  std::vector<double> per_frame(frames.frame_count, 0.0);
+  parallel_for(frames.frame_count, threads, [&](size_t f) {
+    const float* p = &frames.positions[f * V * 3];
     double c[3] = {0, 0, 0};
     for (uint32_t i = 0; i < V; ++i)
       for (int a = 0; a < 3; ++a) c[a] += frames.weight(i) * p[3 * i + a];
     for (double& x : c) x /= weight_sum;
+    double sum[3] = {0, 0, 0};
     for (uint32_t i = 0; i < V; ++i)
-      for (int a = 0; a < 3; ++a) sum += frames.weight(i) * (p[3 * i + a] - c[a]) * (p[3 * i + a] - c[a]);
-  }
+      for (int a = 0; a < 3; ++a) sum[a] += frames.weight(i) * (p[3 * i + a] - c[a]) * (p[3 * i + a] - c[a]);
+    per_frame[f] = sum[0] + sum[1] + sum[2];
+  });
+  double sum = 0.0;
+  for (double s : per_frame) sum += s;  // frame order: independent of the thread count
   return sum;
 }
 
@@ -103,7 +128,7 @@ double kg_from_squared(double squared_error, double denominator) {
 
 Result<GeometryEncodeResult> finish_encoding(const SegmentFrames& frames, const geometry::VertexPredictionPlan& plan,
                                              std::vector<uint8_t> bytes, const GeometryParams& params,
-                                             unsigned threads) {
+                                             double denominator, unsigned threads) {
   auto decoded = decode_geometry(bytes, plan);
   if (!decoded)
     return make_error(ErrorCode::internal, "geometry: the encoder's output does not decode: " +
@@ -113,7 +138,7 @@ Result<GeometryEncodeResult> finish_encoding(const SegmentFrames& frames, const 
   result.bytes = std::move(bytes);
   result.params = params;
   result.params.basis_count = decoded->basis_count;
-  result.kg_error_percent = kg_from_squared(error.squared, kg_denominator(frames));
+  result.kg_error_percent = kg_from_squared(error.squared, denominator);
   result.max_error = error.max_error;
   return result;
 }
@@ -155,7 +180,8 @@ Result<GeometryEncodeResult> encode_geometry(const SegmentFrames& frames, const 
   }
   GeometryParams used = params;
   used.basis_count = K;
-  return finish_encoding(frames, *plan, std::move(*bytes), used, options.threads);
+  return finish_encoding(frames, *plan, std::move(*bytes), used, kg_denominator(frames, options.threads),
+                         options.threads);
 }
 
 double kg_error_percent(std::span<const float> original, std::span<const float> decoded, uint32_t vertex_count,
@@ -168,7 +194,7 @@ double kg_error_percent(std::span<const float> original, std::span<const float> 
     double d = double(original[i]) - double(decoded[i]);
     squared += d * d;
   }
-  return kg_from_squared(squared, kg_denominator(frames));
+  return kg_from_squared(squared, kg_denominator(frames, 1));
 }
 
 }  // namespace coddyac::cooker

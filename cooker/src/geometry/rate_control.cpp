@@ -36,6 +36,8 @@ namespace {
 constexpr double kBudgetShare = 0.97;
 constexpr double kMinStep = 1e-7, kMaxStep = 0.25;
 constexpr int kBisectionSteps = 14;
+constexpr int kRoundedSecantSteps = 8;
+constexpr double kRoundedTolerance = 2e-3;  // in log(error - truncation): D to about 0.1 %
 constexpr int kRdoIterations = 5;
 constexpr double kRdoCloseEnough = 0.985;
 constexpr double kRdoBracket = 1.002;  // stop once the largest fitting and smallest failing D are this close
@@ -56,7 +58,8 @@ struct Candidate {
   size_t bytes = ~size_t(0);
   std::vector<size_t> stream_bytes;  // of each coder stream (stream_sizes)
   bool feasible = false;
-  double rdo_scale = 1.0;  // the final D over the rounded-to-nearest D (Search::calibrate)
+  double rdo_scale = 1.0;     // the final D over the rounded-to-nearest D (Search::calibrate)
+  double rounded_step = 0.0;  // the rounded-to-nearest D
 };
 
 class Search {
@@ -68,8 +71,15 @@ class Search {
 
   // Starts every later evaluate() at this share of the rounded-to-nearest D: the share a
   // candidate's search ended at (Candidate::rdo_scale), which varies little between candidates.
+  // It also keeps the candidate's rounded-to-nearest D as the guess that starts rounded_step.
   void calibrate(const Candidate& c) {
-    if (c.feasible) rdo_start_ = c.rdo_scale * kRdoStartMargin;
+    if (!c.feasible) return;
+    rdo_start_ = c.rdo_scale * kRdoStartMargin;
+    const double room = budget_ * kBudgetShare - pca_.tail_energy(c.basis_count);
+    if (c.rounded_step > 0.0 && room > 0.0 && c.basis_count > 0) {
+      rounded_guess_ = c.rounded_step;
+      guess_room_per_basis_ = room / double(c.basis_count);
+    }
   }
 
   double basis_step_for(double coefficient_step, double ratio) const {
@@ -89,6 +99,60 @@ class Search {
     return error;
   }
 
+  // The largest D whose rounded_error fits the goal, nullopt where none does. With a guess
+  // (calibrate), secant steps on log(error - truncation) against log D (the slope is about 2:
+  // rounding errors grow as D^2) inside a bracket, until the error is within kRoundedTolerance
+  // under the goal: 2-4 estimates. Without one, or when the steps do not bracket it, a log
+  // bisection over the whole step range (16 estimates).
+  std::optional<double> rounded_step(uint32_t K, double ratio, double goal) const {
+    auto error_at = [&](double log_step) {
+      const double d = std::exp(log_step);
+      return rounded_error(K, d, basis_step_for(d, ratio));
+    };
+    const double tail = pca_.tail_energy(K), min_log = std::log(kMinStep), max_log = std::log(kMaxStep);
+    if (rounded_guess_ > 0.0 && goal > tail) {
+      // The coefficients' rounding error is about K D^2 times a constant: scale the guess to K.
+      const double scale = std::sqrt((goal - tail) / double(K) / guess_room_per_basis_);
+      double x = std::clamp(std::log(rounded_guess_ * scale), min_log, max_log);
+      double fit_log = -HUGE_VAL, over_log = HUGE_VAL;  // the bracket: fits at fit_log, not at over_log
+      double previous_x = 0.0, previous_f = 0.0, slope = 2.0;
+      bool have_previous = false;
+      for (int step = 0; step < kRoundedSecantSteps; ++step) {
+        const std::optional<double> e = error_at(x);
+        const bool fit = e && *e <= goal;
+        (fit ? fit_log : over_log) = fit ? std::max(fit_log, x) : std::min(over_log, x);
+        double next;
+        if (e && *e > tail) {
+          const double f = std::log(*e - tail) - std::log(goal - tail);
+          if (fit && (f > -kRoundedTolerance || x >= max_log)) return std::exp(x);
+          if (have_previous && x != previous_x) slope = std::clamp((f - previous_f) / (x - previous_x), 0.5, 4.0);
+          previous_x = x;
+          previous_f = f;
+          have_previous = true;
+          next = x - (f + 0.5 * kRoundedTolerance) / slope;  // aim inside the tolerance
+        } else {
+          next = x + (e ? 1.0 : -1.0);  // no error above the truncation: larger; out of range: smaller
+        }
+        if (next <= fit_log || next >= over_log) next = 0.5 * (std::max(fit_log, min_log) + std::min(over_log, max_log));
+        if (over_log - fit_log < 0.5 * kRoundedTolerance) break;
+        x = std::clamp(next, min_log, max_log);
+      }
+      if (fit_log > -HUGE_VAL) return std::exp(fit_log);
+    }
+    double lo = min_log, hi = max_log;
+    auto fits = [&](double log_step) {
+      const std::optional<double> e = error_at(log_step);
+      return e && *e <= goal;
+    };
+    if (!fits(lo)) return std::nullopt;
+    if (fits(hi)) return std::exp(hi);
+    for (int i = 0; i < kBisectionSteps; ++i) {
+      double mid = 0.5 * (lo + hi);
+      (fits(mid) ? lo : hi) = mid;
+    }
+    return std::exp(lo);
+  }
+
   // The real quantization (refitted, rate-distortion optimised coefficients) and its error
   // estimate.
   std::optional<QuantizedSegment> quantized(uint32_t K, double coefficient_step, double basis_step) const {
@@ -103,27 +167,13 @@ class Search {
     c.ratio = ratio;
     const double goal = budget_ * kBudgetShare;
     if (pca_.tail_energy(K) >= goal) return c;
-    // Largest D (log bisection) whose estimated error fits with rounding to nearest.
-    double lo = std::log(kMinStep), hi = std::log(kMaxStep);
-    auto fits = [&](double log_step) {
-      double d = std::exp(log_step);
-      auto e = rounded_error(K, d, basis_step_for(d, ratio));
-      return e && *e <= goal;
-    };
-    if (!fits(lo)) return c;
-    if (fits(hi)) {
-      lo = hi;
-    } else {
-      for (int i = 0; i < kBisectionSteps; ++i) {
-        double mid = 0.5 * (lo + hi);
-        (fits(mid) ? lo : hi) = mid;
-      }
-    }
+    const std::optional<double> rounded = rounded_step(K, ratio, goal);
+    if (!rounded) return c;
     // The rate-distortion quantizer trades error for bits: from the rounded step scaled by the
     // calibration, find the largest D whose error fits, by secant steps on "error above the
     // truncation grows as D^2" until the search is bracketed, then by interpolation in the bracket.
     const double tail = pca_.tail_energy(K);
-    const double rounded_d = std::exp(lo);
+    const double rounded_d = *rounded;
     const double aim = goal * 0.5 * (1.0 + kRdoCloseEnough);  // the middle of the accepted errors
     double d = std::max(kMinStep, rounded_d * rdo_start_);
     std::optional<QuantizedSegment> best;
@@ -161,6 +211,7 @@ class Search {
     if (!best) return c;
     c.coefficient_step = best_d;
     c.rdo_scale = best_d / rounded_d;
+    c.rounded_step = rounded_d;
     c.basis_step = basis_step_for(best_d, ratio);
     const std::vector<uint8_t> bytes = write_segment(pca_, best->basis, best->coefficients, plan_);
     c.bytes = bytes.size();
@@ -182,6 +233,8 @@ class Search {
   uint8_t fit_streams_;
   double balance_;
   double rdo_start_ = kUncalibratedRdoStart;
+  double rounded_guess_ = 0.0;          // a calibration candidate's rounded-to-nearest D, 0: none
+  double guess_room_per_basis_ = 1.0;   // its (goal - truncation) / K
 };
 
 bool better(const Candidate& a, const Candidate& b) {
@@ -203,7 +256,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   auto plan = geometry::build_vertex_prediction(connectivity);
   if (!plan) return plan.error();
   const unsigned threads = std::max(1u, options.threads);
-  const double denominator = kg_denominator(frames);
+  const double denominator = kg_denominator(frames, threads);
   // The search's error estimates count every vertex once; with weights, the budget is scaled to
   // that count (as if errors spread evenly over the vertices). The exact check below measures the
   // weighted error and moves the steps to the target from there.
@@ -323,7 +376,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
     auto bytes = search->encode(best.basis_count, best.coefficient_step, best.basis_step);
     if (!bytes) return bytes.error();
     GeometryParams params{best.basis_count, best.coefficient_step, best.basis_step};
-    auto result = finish_encoding(frames, *plan, std::move(*bytes), params, threads);
+    auto result = finish_encoding(frames, *plan, std::move(*bytes), params, denominator, threads);
     if (!result) return result;
     if (result->kg_error_percent <= target_kg_error_percent) {
       // The search aimed under the budget (kBudgetShare): once the exact error is known, grow
@@ -337,7 +390,7 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
         auto grown_bytes = search->encode(best.basis_count, coefficient_step, basis_step);
         if (!grown_bytes || grown_bytes->size() >= result->bytes.size()) break;
         GeometryParams grown_params{best.basis_count, coefficient_step, basis_step};
-        auto grown = finish_encoding(frames, *plan, std::move(*grown_bytes), grown_params, threads);
+        auto grown = finish_encoding(frames, *plan, std::move(*grown_bytes), grown_params, denominator, threads);
         if (!grown || grown->kg_error_percent > target_kg_error_percent) break;
         result = std::move(grown);
         best.coefficient_step = coefficient_step;
