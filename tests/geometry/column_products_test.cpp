@@ -15,7 +15,6 @@ namespace {
 using cooker::geometry_detail::column_products;
 using cooker::geometry_detail::column_products_path;
 using cooker::geometry_detail::ColumnProductsPath;
-using cooker::geometry_detail::kColumnProductBlockRows;
 
 // Sets the path for a scope; later tests run the processor's own.
 struct PathGuard {
@@ -43,9 +42,9 @@ std::vector<float> random_rows(size_t rows, size_t columns, uint32_t seed) {
 }
 
 TEST(ColumnProducts, EveryPathLayoutAndThreadCountGivesTheSameBits) {
-  // Three blocks of rows (the last one short) and a column count that is not a whole number of
-  // panels: the padding and the block boundaries are in play.
-  const size_t rows = 2 * kColumnProductBlockRows + 37, columns = 45;
+  // Three packed blocks of 2,048 rows (the last one short, ending inside a run) and a column count
+  // that is not a whole number of panels: the padding and the block boundaries are in play.
+  const size_t rows = 2 * 2048 + 37, columns = 45;
   const std::vector<float> m = random_rows(rows, columns, 5);
   std::vector<float> column_major(rows * columns);
   for (size_t i = 0; i < rows; ++i)
@@ -67,7 +66,7 @@ TEST(ColumnProducts, EveryPathLayoutAndThreadCountGivesTheSameBits) {
 }
 
 TEST(ColumnProducts, IsCloseToTheProductInDouble) {
-  const size_t rows = kColumnProductBlockRows + 500, columns = 70;
+  const size_t rows = 2048 + 500, columns = 70;
   const std::vector<float> m = random_rows(rows, columns, 9);
   Eigen::MatrixXd exact{Eigen::Index(rows), Eigen::Index(columns)};
   for (size_t i = 0; i < rows; ++i)
@@ -83,6 +82,21 @@ TEST(ColumnProducts, IsCloseToTheProductInDouble) {
       for (Eigen::Index c = 0; c < want.cols(); ++c)
         ASSERT_NEAR(got(a, c), want(a, c), 2e-5 * std::sqrt(want(a, a) * want(c, c))) << a << ", " << c;
   }
+}
+
+TEST(ColumnProducts, FloatRoundingStaysWithinARunOfRows) {
+  // Sums of equal positive terms are where float rounding grows fastest (in step with the count):
+  // in runs of kRunRows (128) rows added in double, the relative error stays near 15 ulps, where
+  // float sums over runs of 2,048 rows (as the first version had) reach ~440 (measured). A PCA at
+  // tight targets needs it: it resolves energies down to 1e-7 of the total.
+  const size_t rows = 4096, columns = 40;
+  const std::vector<float> m(rows * columns, 0.3f);
+  const double exact = double(rows) * double(0.3f) * double(0.3f);
+  const Eigen::MatrixXd got = column_products(m.data(), rows, columns, columns, 1, 2);
+  const double ulp = 0x1p-24;
+  for (Eigen::Index a = 0; a < got.rows(); ++a)
+    for (Eigen::Index c = 0; c < got.cols(); ++c)
+      ASSERT_LE(std::fabs(got(a, c) - exact), 32.0 * ulp * exact) << a << ", " << c;
 }
 
 TEST(ColumnProducts, EmptyMatrices) {

@@ -1,6 +1,6 @@
 // column_products: blocks of rows packed by panels of 32 columns (zero-padded), then, per panel
 // (one work item each, largest first), register tiles of a few rows by two vectors whose float
-// sums stay in registers over the block's rows and are then added to the double total. See
+// sums stay in registers over a run of rows and are then added to double sums. See
 // column_products.h for the order of operations that makes every path give the same bits.
 #include "geometry/column_products.h"
 
@@ -14,11 +14,19 @@ namespace coddyac::cooker::geometry_detail {
 
 namespace {
 
-constexpr size_t kPanel = 32;       // output columns per work item: two AVX-512 vectors
+constexpr size_t kPanel = 32;         // output columns per work item: two AVX-512 vectors
+constexpr size_t kPackedRows = 2048;  // rows packed at a time
 
 using Vector4 = float __attribute__((vector_size(16)));
 using Vector8 = float __attribute__((vector_size(32)));
 using Vector16 = float __attribute__((vector_size(64)));
+using Doubles4 = double __attribute__((vector_size(32)));
+using Doubles8 = double __attribute__((vector_size(64)));
+using Doubles16 = double __attribute__((vector_size(128)));
+template <class V> struct DoublesOf;  // the double vector with V's lanes
+template <> struct DoublesOf<Vector4> { using type = Doubles4; };
+template <> struct DoublesOf<Vector8> { using type = Doubles8; };
+template <> struct DoublesOf<Vector16> { using type = Doubles16; };
 
 // A block's rows packed by panels, [column / kPanel][row][column % kPanel], so that the loops
 // below read memory in order (a padded row of 1,200 columns is 4.8 kB long: too long a stride for
@@ -28,58 +36,67 @@ struct PackedBlock {
   const float* panels = nullptr;
 };
 
-// For the tile of kRows rows by two vectors at (a, c), c in the panel at b: the sum over the
-// block's rows i, in order, of M[i][a + r] * M[i][c + j], in float, added in double to
-// total(c + j, a + r) (column-major, `columns` rows; entries outside the matrix skipped).
+// For the tile of kRows rows by two vectors at (a, c), c in the panel at b: the products
+// M[i][a + r] * M[i][c + j] of the block's rows, summed in float over each run of kRunRows rows
+// in order, each run's sum added in double to sums[a + r][c + j] (row-major, `stride` doubles).
 template <class V, int kRows>
-[[gnu::always_inline]] inline void add_tile(const PackedBlock& block, size_t a, size_t b, size_t c, double* total,
-                                            size_t columns) {
+[[gnu::always_inline]] inline void add_tile(const PackedBlock& block, size_t a, size_t b, size_t c, double* sums,
+                                            size_t stride) {
   constexpr size_t kLanes = sizeof(V) / sizeof(float);
+  using Doubles = typename DoublesOf<V>::type;
   // No helper functions taking or returning vectors: their ABI would differ between targets.
-  V low[kRows] = {}, high[kRows] = {};
   const float* tile = block.panels + a / kPanel * block.rows * kPanel + a % kPanel;
   const float* panel = block.panels + b / kPanel * block.rows * kPanel + (c - b);
-  for (size_t i = 0; i < block.rows; ++i, tile += kPanel, panel += kPanel) {
-    V row_low, row_high;
-    std::memcpy(&row_low, panel, sizeof(V));
-    std::memcpy(&row_high, panel + kLanes, sizeof(V));
-    for (int r = 0; r < kRows; ++r) {
-      const V x = tile[r] - V{};  // a broadcast (x - 0 is x, so the compiler drops the subtraction)
-      low[r] = low[r] + x * row_low;
-      high[r] = high[r] + x * row_high;
+  for (size_t first = 0; first < block.rows; first += kRunRows) {
+    const size_t end = std::min(block.rows, first + kRunRows);
+    V low[kRows] = {}, high[kRows] = {};
+    for (size_t i = first; i < end; ++i, tile += kPanel, panel += kPanel) {
+      V row_low, row_high;
+      std::memcpy(&row_low, panel, sizeof(V));
+      std::memcpy(&row_high, panel + kLanes, sizeof(V));
+      for (int r = 0; r < kRows; ++r) {
+        const V x = tile[r] - V{};  // a broadcast (x - 0 is x, so the compiler drops the subtraction)
+        low[r] = low[r] + x * row_low;
+        high[r] = high[r] + x * row_high;
+      }
     }
-  }
-  for (int r = 0; r < kRows && a + size_t(r) < columns; ++r) {
-    double* column = total + (a + size_t(r)) * columns;
-    for (size_t j = 0; j < kLanes && c + j < columns; ++j) column[c + j] += double(low[r][j]);
-    for (size_t j = 0; j < kLanes && c + kLanes + j < columns; ++j) column[c + kLanes + j] += double(high[r][j]);
+    for (int r = 0; r < kRows; ++r) {
+      double* out = sums + (a + size_t(r)) * stride + c;
+      Doubles sum_low, sum_high;
+      std::memcpy(&sum_low, out, sizeof(Doubles));
+      std::memcpy(&sum_high, out + kLanes, sizeof(Doubles));
+      sum_low = sum_low + __builtin_convertvector(low[r], Doubles);
+      sum_high = sum_high + __builtin_convertvector(high[r], Doubles);
+      std::memcpy(out, &sum_low, sizeof(Doubles));
+      std::memcpy(out + kLanes, &sum_high, sizeof(Doubles));
+    }
   }
 }
 
 // The panel of columns [b, b + kPanel): every tile that holds an entry (a, c) with a <= c. Its
 // tiles sweep the block's rows one after another: the panel's rows (up to 256 kB) stay in L2.
 template <class V, int kRows>
-[[gnu::always_inline]] inline void add_panel(const PackedBlock& block, size_t b, double* total, size_t columns) {
+[[gnu::always_inline]] inline void add_panel(const PackedBlock& block, size_t b, double* sums, size_t stride) {
   constexpr size_t kTileColumns = 2 * sizeof(V) / sizeof(float);
   static_assert(kPanel % kTileColumns == 0 && kPanel % kRows == 0, "tiles divide the panel");
   for (size_t c = b; c < b + kPanel; c += kTileColumns)
-    for (size_t a = 0; a < c + kTileColumns; a += size_t(kRows)) add_tile<V, kRows>(block, a, b, c, total, columns);
+    for (size_t a = 0; a < c + kTileColumns; a += size_t(kRows)) add_tile<V, kRows>(block, a, b, c, sums, stride);
 }
 
 using PanelFunction = void (*)(const PackedBlock&, size_t, double*, size_t);
 
-void add_panel_portable(const PackedBlock& block, size_t b, double* total, size_t columns) {
-  add_panel<Vector4, 4>(block, b, total, columns);
+void add_panel_portable(const PackedBlock& block, size_t b, double* sums, size_t stride) {
+  add_panel<Vector4, 4>(block, b, sums, stride);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-[[gnu::target("avx2"), gnu::flatten]] void add_panel_avx2(const PackedBlock& block, size_t b, double* total,
-                                                          size_t columns) {
-  add_panel<Vector8, 4>(block, b, total, columns);
+[[gnu::target("avx2"), gnu::flatten]] void add_panel_avx2(const PackedBlock& block, size_t b, double* sums,
+                                                          size_t stride) {
+  add_panel<Vector8, 4>(block, b, sums, stride);
 }
-[[gnu::target("avx512f"), gnu::flatten]] void add_panel_avx512(const PackedBlock& block, size_t b, double* total,
-                                                               size_t columns) {
-  add_panel<Vector16, 8>(block, b, total, columns);
+[[gnu::target("avx512f"), gnu::flatten]] void add_panel_avx512(const PackedBlock& block, size_t b, double* sums,
+                                                               size_t stride) {
+  add_panel<Vector16, 8>(block, b, sums, stride);
 }
 #endif
 
@@ -113,10 +130,12 @@ Eigen::MatrixXd column_products(const float* m, size_t rows, size_t columns, siz
   if (columns == 0 || rows == 0) return total;
   const size_t padded = (columns + kPanel - 1) / kPanel * kPanel;
   const size_t panels = padded / kPanel;
-  std::vector<float> packed(std::min(rows, kColumnProductBlockRows) * padded);
+  static_assert(kPackedRows % kRunRows == 0, "runs of rows never straddle two packed blocks");
+  std::vector<float> packed(std::min(rows, kPackedRows) * padded);
+  std::vector<double> sums(padded * padded, 0.0);  // row-major, the upper triangle's tiles
   const PanelFunction add_panel_of = panel_function(column_products_path().load());
-  for (size_t first = 0; first < rows; first += kColumnProductBlockRows) {
-    const size_t count = std::min(kColumnProductBlockRows, rows - first);
+  for (size_t first = 0; first < rows; first += kPackedRows) {
+    const size_t count = std::min(kPackedRows, rows - first);
     parallel_for(panels, threads, [&](size_t p) {
       float* out = &packed[p * count * kPanel];
       for (size_t i = 0; i < count; ++i, out += kPanel)
@@ -127,11 +146,11 @@ Eigen::MatrixXd column_products(const float* m, size_t rows, size_t columns, siz
     });
     const PackedBlock block{count, packed.data()};
     // Largest panels first, so that the threads finish together.
-    parallel_for(panels, threads,
-                 [&](size_t i) { add_panel_of(block, (panels - 1 - i) * kPanel, total.data(), columns); });
+    parallel_for(panels, threads, [&](size_t i) { add_panel_of(block, (panels - 1 - i) * kPanel, sums.data(), padded); });
   }
   for (size_t a = 0; a < columns; ++a)
-    for (size_t c = a + 1; c < columns; ++c) total(Eigen::Index(a), Eigen::Index(c)) = total(Eigen::Index(c), Eigen::Index(a));
+    for (size_t c = a; c < columns; ++c)
+      total(Eigen::Index(a), Eigen::Index(c)) = total(Eigen::Index(c), Eigen::Index(a)) = sums[a * padded + c];
   return total;
 }
 
