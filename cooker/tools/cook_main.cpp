@@ -264,6 +264,14 @@ int main(int argc, char** argv) {
       return tools::fail(kTool, written.error().message);
     }
   }
+  if (!a.quiet && !a.have_bases && cooked->stats.kg_error_percent > a.error) {
+    // The file is the closest the cooker gets (every basis, the finest steps it tries); say so
+    // rather than let a build believe the target was met.
+    std::fprintf(stderr,
+                 "%s: warning: KG error %.4g%% is above the target %.4g%%: no number of bases and steps reaches it "
+                 "(float positions and the PCA's float sums resolve errors down to about 1e-5 %%)\n",
+                 kTool, cooked->stats.kg_error_percent, a.error);
+  }
   if (!a.quiet) {
     const cooker::CookStats& s = cooked->stats;
     std::fprintf(stderr,

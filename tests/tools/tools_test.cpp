@@ -208,6 +208,19 @@ TEST_F(ToolsTest, SampleRoundTrip) {
   EXPECT_EQ(json_field(read_text(dir_ / "again.json"), "triangles"), json_field(last_json_, "triangles"));
 }
 
+// Property: a target below what float data allows still cooks (the closest file) and the tool
+// says that the target was not met; a reachable target gives no such warning.
+TEST_F(ToolsTest, UnreachableTargetIsReported) {
+  fs::path sample = make_sample(12);
+  ToolRun tight = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", (dir_ / "tight.cmp").string(), "--error", "0.000001"});
+  ASSERT_EQ(tight.status, 0) << tight.output;
+  EXPECT_NE(tight.output.find("warning: KG error"), std::string::npos) << tight.output;
+  EXPECT_NE(tight.output.find("above the target 1e-06%"), std::string::npos) << tight.output;
+  ToolRun loose = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", (dir_ / "loose.cmp").string(), "--error", "0.5"});
+  ASSERT_EQ(loose.status, 0) << loose.output;
+  EXPECT_EQ(loose.output.find("warning"), std::string::npos) << loose.output;
+}
+
 // Property: explicit rate parameters and several segments per clip round-trip; each segment is
 // listed with its own K, and the segments tile the clip.
 TEST_F(ToolsTest, MultiSegmentExplicitBases) {
