@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -114,15 +115,20 @@ class Search {
       // The coefficients' rounding error is about K D^2 times a constant: scale the guess to K.
       const double scale = std::sqrt((goal - tail) / double(K) / guess_room_per_basis_);
       double x = std::clamp(std::log(rounded_guess_ * scale), min_log, max_log);
-      double fit_log = -HUGE_VAL, over_log = HUGE_VAL;  // the bracket: fits at fit_log, not at over_log
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      double fit_log = -kNone, over_log = kNone;  // the bracket: fits at fit_log, not at over_log
       double previous_x = 0.0, previous_f = 0.0, slope = 2.0;
       bool have_previous = false;
       for (int step = 0; step < kRoundedSecantSteps; ++step) {
         const std::optional<double> e = error_at(x);
-        const bool fit = e && *e <= goal;
-        (fit ? fit_log : over_log) = fit ? std::max(fit_log, x) : std::min(over_log, x);
+        if (!e) return std::nullopt;  // values beyond the coder's range here are beyond it at every smaller D
+        const bool fit = *e <= goal;
+        if (fit)
+          fit_log = std::max(fit_log, x);
+        else
+          over_log = std::min(over_log, x);
         double next;
-        if (e && *e > tail) {
+        if (*e > tail) {
           const double f = std::log(*e - tail) - std::log(goal - tail);
           if (fit && (f > -kRoundedTolerance || x >= max_log)) return std::exp(x);
           if (have_previous && x != previous_x) slope = std::clamp((f - previous_f) / (x - previous_x), 0.5, 4.0);
@@ -131,13 +137,13 @@ class Search {
           have_previous = true;
           next = x - (f + 0.5 * kRoundedTolerance) / slope;  // aim inside the tolerance
         } else {
-          next = x + (e ? 1.0 : -1.0);  // no error above the truncation: larger; out of range: smaller
+          next = x + 1.0;  // no error above the truncation: a much larger D
         }
         if (next <= fit_log || next >= over_log) next = 0.5 * (std::max(fit_log, min_log) + std::min(over_log, max_log));
         if (over_log - fit_log < 0.5 * kRoundedTolerance) break;
         x = std::clamp(next, min_log, max_log);
       }
-      if (fit_log > -HUGE_VAL) return std::exp(fit_log);
+      if (fit_log > -kNone) return std::exp(fit_log);
     }
     double lo = min_log, hi = max_log;
     auto fits = [&](double log_step) {
