@@ -2,8 +2,9 @@
 //
 // The PCA is computed once, for the largest K worth considering (enough components to bring the
 // truncation error under the budget, and half as many again). For a candidate (K, Q/D ratio), the
-// largest coefficient step D whose estimated error fits the budget is found by bisection: the
-// estimate (segment_quantizer.h) costs O(V K + K F), no reconstruction. The rate-distortion
+// largest coefficient step D whose estimated error with rounding to nearest fits the budget is
+// found first (rounded_step): the estimate (segment_quantizer.h) costs O(V K + K F), no
+// reconstruction. The rate-distortion
 // quantizer then needs a smaller D than rounding to nearest, by a share that varies little between
 // candidates: measured on the middle candidate, it starts the others' searches, most of which then
 // need one quantization. Only each candidate's final steps are entropy coded, to compare sizes.
@@ -59,8 +60,7 @@ struct Candidate {
   size_t bytes = ~size_t(0);
   std::vector<size_t> stream_bytes;  // of each coder stream (stream_sizes)
   bool feasible = false;
-  double rdo_scale = 1.0;     // the final D over the rounded-to-nearest D (Search::calibrate)
-  double rounded_step = 0.0;  // the rounded-to-nearest D
+  double rounded_step = 0.0;  // the rounded-to-nearest D (Search::calibrate)
 };
 
 class Search {
@@ -70,14 +70,14 @@ class Search {
       : pca_(pca), plan_(plan), budget_(budget), fit_streams_(fit_streams),
         balance_(std::sqrt(double(pca.frame_count) / double(std::max(1u, pca.vertex_count)))) {}
 
-  // Starts every later evaluate() at this share of the rounded-to-nearest D: the share a
-  // candidate's search ended at (Candidate::rdo_scale), which varies little between candidates.
+  // Starts every later evaluate() at the share of the rounded-to-nearest D that this candidate's
+  // search ended at (coefficient_step / rounded_step), which varies little between candidates.
   // It also keeps the candidate's rounded-to-nearest D as the guess that starts rounded_step.
   void calibrate(const Candidate& c) {
     if (!c.feasible) return;
-    rdo_start_ = c.rdo_scale * kRdoStartMargin;
+    rdo_start_ = c.coefficient_step / c.rounded_step * kRdoStartMargin;
     const double room = budget_ * kBudgetShare - pca_.tail_energy(c.basis_count);
-    if (c.rounded_step > 0.0 && room > 0.0 && c.basis_count > 0) {
+    if (room > 0.0 && c.basis_count > 0) {
       rounded_guess_ = c.rounded_step;
       guess_room_per_basis_ = room / double(c.basis_count);
     }
@@ -216,7 +216,6 @@ class Search {
     }
     if (!best) return c;
     c.coefficient_step = best_d;
-    c.rdo_scale = best_d / rounded_d;
     c.rounded_step = rounded_d;
     c.basis_step = basis_step_for(best_d, ratio);
     const std::vector<uint8_t> bytes = write_segment(pca_, best->basis, best->coefficients, plan_);

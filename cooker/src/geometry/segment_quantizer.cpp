@@ -307,12 +307,6 @@ class RowPredictor {
   Fit fits_[kN > 0 ? geometry::kMaxStreams : 1];
 };
 
-// geometry::bend_activity from a bend already computed (RowPredictor::bend).
-inline uint32_t bend_activity(const geometry::VertexPrediction& entry, int64_t bend, int shift) {
-  return entry.kind == geometry::PredictorKind::parallelogram ? geometry::bend_activity_of(entry.parallelograms, bend, shift)
-                                                              : 0;
-}
-
 // Calls f(predictor) with the RowPredictor for the entry's row.
 template <class Fit, class F>
 [[gnu::always_inline]] inline void with_row_predictor(const geometry::VertexPrediction& entry,
@@ -481,7 +475,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       geometry::RowActivity& own = own_of_stream[layout.stream_of_coefficient(k)];
       const int64_t prediction = predictor.predict(k);
       const int shift = out.shifts[k];
-      const int context = neighbourhood.context(k, own, bend_activity(entry, predictor.bend(), shift));
+      const int context = neighbourhood.context(k, own, geometry::bend_activity(entry, predictor.bend(), shift));
       const double low = std::floor(x[k]);
       const float d_low = float(x[k] - low), d_high = 1.0f - d_low;
       const int32_t r_low = int32_t(int64_t(low) - prediction);
@@ -541,7 +535,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
         predictor.commit(row[k]);
         const int32_t residual = int32_t(int64_t(row[k]) - prediction);
         const int sign_context = geometry::sign_context(prediction, predictor.bend());
-        const uint32_t bend = bend_activity(entry, predictor.bend(), coefficients.shifts[k]);
+        const uint32_t bend = geometry::bend_activity(entry, predictor.bend(), coefficients.shifts[k]);
         geometry::code_residual(sinks[s], context_models[k], neighbourhood.context(k, own_of_stream[s], bend), residual,
                                 coefficients.shifts[k], sign_context);
         row_magnitude[k] = geometry::context_magnitude(residual, coefficients.shifts[k]);

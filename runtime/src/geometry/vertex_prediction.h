@@ -91,22 +91,6 @@ inline int64_t average_weighted_parallelograms(int64_t sum, uint32_t parallelogr
     default: return floor_divide(sum + 4 * int64_t(parallelograms), 8 * int64_t(parallelograms));
   }
 }
-// `more_refs` is the plan's (entries with several parallelograms average them all, rounded).
-inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
-                                uint32_t stride, uint32_t weight) {
-  if (entry.kind != PredictorKind::parallelogram || (weight == kMaxParallelogramWeight && entry.parallelograms == 1))
-    return predict_value(entry, values, stride);
-  auto at = [&](uint32_t row) { return int64_t(values[size_t(row) * stride]); };
-  auto one = [&](uint32_t a, uint32_t b, uint32_t c) {
-    const int64_t ab = at(a) + at(b);
-    return 4 * ab + int64_t(weight) * (ab - 2 * at(c));
-  };
-  int64_t sum = one(entry.ref[0], entry.ref[1], entry.ref[2]);
-  const uint32_t* m = more_refs + entry.more;
-  for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += one(m[0], m[1], m[2]);
-  return average_weighted_parallelograms(sum, entry.parallelograms);
-}
-
 // A parallelogram entry's sums over its parallelograms: ab of ref0 + ref1, c of ref2. Its weighted
 // prediction is average_weighted_parallelograms(4 ab + w (ab - 2 c)) (predict_weighted for every
 // weight) and its bend ab - 2 c (prediction_bend): one pass over the parallelograms for both.
@@ -126,6 +110,13 @@ inline ParallelogramSums parallelogram_sums(const VertexPrediction& entry, const
 }
 inline int64_t weighted_prediction(const ParallelogramSums& sums, uint32_t parallelograms, uint32_t weight) {
   return average_weighted_parallelograms(4 * sums.ab + int64_t(weight) * (sums.ab - 2 * sums.c), parallelograms);
+}
+
+// `more_refs` is the plan's (entries with several parallelograms average them all, rounded).
+inline int64_t predict_weighted(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
+                                uint32_t stride, uint32_t weight) {
+  if (entry.kind != PredictorKind::parallelogram) return predict_value(entry, values, stride);
+  return weighted_prediction(parallelogram_sums(entry, more_refs, values, stride), entry.parallelograms, weight);
 }
 
 // The predictions of all K coefficients of one entry's row at once (predict_weighted for each k;
@@ -174,22 +165,21 @@ inline int sign_context(int64_t prediction, int64_t bend) {
 inline int64_t prediction_bend(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
                                uint32_t stride) {
   if (entry.kind != PredictorKind::parallelogram) return 0;
-  auto at = [&](uint32_t row) { return int64_t(values[size_t(row) * stride]); };
-  int64_t sum = at(entry.ref[0]) + at(entry.ref[1]) - 2 * at(entry.ref[2]);
-  const uint32_t* m = more_refs + entry.more;
-  for (uint32_t i = 1; i < entry.parallelograms; ++i, m += 3) sum += at(m[0]) + at(m[1]) - 2 * at(m[2]);
-  return sum;
+  const ParallelogramSums sums = parallelogram_sums(entry, more_refs, values, stride);
+  return sums.ab - 2 * sums.c;
 }
 inline uint32_t bend_activity_of(uint32_t parallelograms, int64_t bend, int shift);
 // How strongly the surface bends at this coefficient (|prediction_bend| above the residual
 // shift, per parallelogram), added to the neighbours' residual magnitudes of the activity
 // context: the parallelogram misses more where the field bends. Half of it (measured: 1 to 1/8
 // of it all help, 1/2 most: horse -0.5 %, cow and chicken -0.15 %).
+// `bend`: the entry's prediction_bend (callers that already have it pass it).
+inline uint32_t bend_activity(const VertexPrediction& entry, int64_t bend, int shift) {
+  return entry.kind == PredictorKind::parallelogram ? bend_activity_of(entry.parallelograms, bend, shift) : 0;
+}
 inline uint32_t bend_activity(const VertexPrediction& entry, const uint32_t* more_refs, const int32_t* values,
                               uint32_t stride, int shift) {
-  return entry.kind == PredictorKind::parallelogram
-             ? bend_activity_of(entry.parallelograms, prediction_bend(entry, more_refs, values, stride), shift)
-             : 0;
+  return bend_activity(entry, prediction_bend(entry, more_refs, values, stride), shift);
 }
 // The same from the bend of a parallelogram entry with this many parallelograms (a count known
 // at compile time folds the table away).
