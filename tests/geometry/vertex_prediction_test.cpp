@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <random>
 #include <vector>
 
 namespace coddyac {
@@ -64,6 +66,78 @@ TEST(VertexPrediction, AcrossANonManifoldEdgeTheFirstTwoTrianglesCount) {
     EXPECT_EQ(entry.ref[2], 2u) << "row " << e;
     EXPECT_EQ(std::min(entry.ref[0], entry.ref[1]), 0u);
     EXPECT_EQ(std::max(entry.ref[0], entry.ref[1]), 1u);
+  }
+}
+
+// The coding order by its definition, the slow way: each step codes the unknown row with the most
+// proper triangles whose two other rows are known, among the rows that share a triangle with a
+// known one, ties to the earliest first appearance in the traversal; with none, the earliest
+// unknown row in the traversal starts a new component; rows in no triangle come last, in order.
+std::vector<uint32_t> reference_order(const DecodedConnectivity& c) {
+  const uint32_t rows = c.input_vertex_count;
+  std::vector<std::array<uint32_t, 3>> proper;
+  for (size_t t = 0; t + 2 < c.triangles.size(); t += 3) {
+    const std::array<uint32_t, 3> r = {c.input_vertex[c.triangles[t]], c.input_vertex[c.triangles[t + 1]],
+                                       c.input_vertex[c.triangles[t + 2]]};
+    if (r[0] != r[1] && r[1] != r[2] && r[0] != r[2]) proper.push_back(r);
+  }
+  std::vector<uint32_t> first_seen(rows, ~0u), by_first;
+  auto see = [&](uint32_t row) {
+    if (first_seen[row] != ~0u) return;
+    first_seen[row] = uint32_t(by_first.size());
+    by_first.push_back(row);
+  };
+  for (uint32_t v : c.triangles) see(c.input_vertex[v]);
+  for (uint32_t row : c.input_vertex) see(row);
+  std::vector<uint8_t> known(rows, 0);
+  std::vector<uint32_t> order;
+  for (;;) {
+    std::vector<int64_t> score(rows, -1);  // -1: shares no triangle with a known row
+    for (const auto& t : proper)
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t x = t[size_t(i)], y = t[size_t(i + 1) % 3], z = t[size_t(i + 2) % 3];
+        if (known[x] || (!known[y] && !known[z])) continue;
+        score[x] = std::max<int64_t>(score[x], 0) + (known[y] && known[z] ? 1 : 0);
+      }
+    uint32_t best = ~0u;
+    for (uint32_t row : by_first)
+      if (!known[row] && score[row] >= 0 && (best == ~0u || score[row] > score[best])) best = row;
+    if (best == ~0u)
+      for (uint32_t row : by_first)
+        if (!known[row]) {
+          best = row;
+          break;
+        }
+    if (best == ~0u) break;
+    known[best] = 1;
+    order.push_back(best);
+  }
+  for (uint32_t row = 0; row < rows; ++row)
+    if (!known[row]) order.push_back(row);
+  return order;
+}
+
+TEST(VertexPrediction, CodingOrderIsTheGreedyOrderOfItsDefinition) {
+  std::mt19937 rng(5);
+  std::vector<DecodedConnectivity> cases;
+  test::GridMesh grid = test::make_grid(13, 10, 3);
+  cases.push_back(test::make_connectivity(grid.triangles, grid.vertex_count, {7, 30, 31, 90}));
+  // Random triangles over few vertices: several components, duplicated and degenerate
+  // triangles, and rows in so many triangles that their scores pass the queue's buckets.
+  for (uint32_t n : {12u, 40u, 150u}) {
+    std::uniform_int_distribution<uint32_t> vertex(0, n - 1);
+    std::vector<uint32_t> triangles;
+    for (uint32_t t = 0; t < 4 * n; ++t)
+      for (int i = 0; i < 3; ++i) triangles.push_back(vertex(rng));
+    for (uint32_t t = 0; t < 150; ++t) triangles.insert(triangles.end(), {0, 1, 2 + t % 3});  // scores past 64
+    cases.push_back(test::make_connectivity(triangles, n + 2, {3, 5}));
+  }
+  for (size_t i = 0; i < cases.size(); ++i) {
+    auto plan = geometry::build_vertex_prediction(cases[i]);
+    ASSERT_TRUE(plan);
+    const std::vector<uint32_t> expected = reference_order(cases[i]);
+    ASSERT_EQ(plan->entries.size(), expected.size());
+    for (size_t e = 0; e < expected.size(); ++e) ASSERT_EQ(plan->entries[e].row, expected[e]) << "case " << i << " entry " << e;
   }
 }
 

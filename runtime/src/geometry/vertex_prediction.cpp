@@ -1,6 +1,7 @@
 #include "geometry/vertex_prediction.h"
 
 #include <algorithm>
+#include <bit>
 #include <string>
 
 namespace coddyac::geometry {
@@ -23,6 +24,101 @@ struct Lists {
   }
   const uint32_t* begin(uint32_t key) const { return values.data() + offsets[key]; }
   const uint32_t* end(uint32_t key) const { return values.data() + offsets[key + 1]; }
+};
+
+// The greedy order's queue: the rows waiting to be coded, popped by highest score (known
+// triangles), ties to the lowest traversal position. Scores only grow, by one at a time. Each
+// score below kBucketScores has a bucket: a two-level bitset over traversal positions, whose
+// lowest set bit is the tie-break's winner; the rare rows with higher scores (a vertex in more
+// than kBucketScores triangles) wait in a binary heap above every bucket. Push, raise and pop cost
+// a few word operations where the binary heap of (score, position) pairs it replaces cost log n
+// unpredictable steps per pop (building horse's plan: about 40 % of the time).
+class GreedyQueue {
+ public:
+  static constexpr uint32_t kBucketScores = 64;
+
+  explicit GreedyQueue(uint32_t positions) : positions_(positions) {}
+
+  // Queues the row at `position` (not queued) with score `score`.
+  void push(uint32_t position, uint32_t score) {
+    if (score >= kBucketScores) {
+      push_high(position, score);
+      return;
+    }
+    while (buckets_.size() <= score) buckets_.emplace_back(positions_);
+    buckets_[score].insert(position);
+    if (score + 1 > bucket_top_) bucket_top_ = score + 1;
+  }
+  // The queued row at `position` goes from score - 1 to `score`.
+  void raise(uint32_t position, uint32_t score) {
+    if (score <= kBucketScores) buckets_[score - 1].erase(position);
+    push(position, score);
+  }
+  // Removes the position with the highest score, the lowest of those, into `position`; false
+  // when empty. `score_of(position)` is that row's current score: a row raised past the buckets
+  // leaves its lower entries in the heap, skipped here (scores only grow, so only its latest
+  // entry, the one popped, carries its current score).
+  template <class ScoreOf>
+  bool pop(uint32_t& position, ScoreOf score_of) {
+    while (!high_.empty()) {
+      std::pop_heap(high_.begin(), high_.end());
+      const uint64_t top = high_.back();
+      high_.pop_back();
+      const uint32_t p = ~uint32_t(top);
+      if (uint32_t(top >> 32) != score_of(p)) continue;
+      position = p;
+      return true;
+    }
+    while (bucket_top_ > 0 && buckets_[bucket_top_ - 1].empty()) --bucket_top_;
+    if (bucket_top_ == 0) return false;
+    position = buckets_[bucket_top_ - 1].take_lowest();
+    return true;
+  }
+
+ private:
+  // A set of positions below n: a bit per position, and a bit per non-zero word of those.
+  class PositionSet {
+   public:
+    explicit PositionSet(uint32_t n) : words_((size_t(n) + 63) / 64, 0), summary_((words_.size() + 63) / 64, 0) {}
+    bool empty() const { return count_ == 0; }
+    void insert(uint32_t p) {
+      if ((p >> 12) < lowest_summary_) lowest_summary_ = p >> 12;
+      words_[p >> 6] |= uint64_t(1) << (p & 63);
+      summary_[p >> 12] |= uint64_t(1) << ((p >> 6) & 63);
+      ++count_;
+    }
+    void erase(uint32_t p) {
+      uint64_t& word = words_[p >> 6];
+      word &= ~(uint64_t(1) << (p & 63));
+      if (word == 0) summary_[p >> 12] &= ~(uint64_t(1) << ((p >> 6) & 63));
+      --count_;
+    }
+    // Not empty.
+    uint32_t take_lowest() {
+      size_t s = lowest_summary_;
+      while (summary_[s] == 0) ++s;
+      lowest_summary_ = s;  // the summary words below it are zero (insert() lowers it)
+      const size_t w = s * 64 + size_t(std::countr_zero(summary_[s]));
+      const uint32_t p = uint32_t(w * 64 + size_t(std::countr_zero(words_[w])));
+      erase(p);
+      return p;
+    }
+
+   private:
+    std::vector<uint64_t> words_, summary_;
+    size_t lowest_summary_ = 0;
+    uint32_t count_ = 0;
+  };
+
+  void push_high(uint32_t position, uint32_t score) {
+    high_.push_back((uint64_t(score) << 32) | uint64_t(~position));
+    std::push_heap(high_.begin(), high_.end());
+  }
+
+  uint32_t positions_;
+  std::vector<PositionSet> buckets_;
+  uint32_t bucket_top_ = 0;  // buckets at or above it are empty
+  std::vector<uint64_t> high_;  // (score, ~position): the max-heap's top is the one to pop
 };
 
 // For each corner of the proper triangles (`proper(t)`), the decoded vertex across the edge
@@ -96,17 +192,22 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
   // (input vertices) are the unit: a row is known once any of its decoded copies is.
   const auto& row_of = connectivity.input_vertex;
   const size_t T = triangles.size() / 3;
-  auto corner = [&](size_t t, int i) { return triangles[3 * t + size_t(i)]; };
+  // The row of each corner (one array, read in place of two lookups).
+  std::vector<uint32_t> corner_row(triangles.size());
+  for (size_t c = 0; c < triangles.size(); ++c) corner_row[c] = row_of[triangles[c]];
   auto proper = [&](size_t t) {
-    uint32_t a = row_of[corner(t, 0)], b = row_of[corner(t, 1)], c = row_of[corner(t, 2)];
+    const uint32_t a = corner_row[3 * t], b = corner_row[3 * t + 1], c = corner_row[3 * t + 2];
     return a != b && b != c && a != c;
   };
-  Lists row_triangles;  // triangles touching each row (through any of its decoded copies)
-  row_triangles.build(row_count, [&](auto add) {
+  Lists row_corners;  // each row's corners in the proper triangles (through any of its copies)
+  row_corners.build(row_count, [&](auto add) {
     for (size_t t = 0; t < T; ++t)
       if (proper(t))
-        for (int i = 0; i < 3; ++i) add(row_of[corner(t, i)], uint32_t(t));
+        for (uint32_t c = uint32_t(3 * t); c < 3 * t + 3; ++c) add(corner_row[c], c);
   });
+  // The corners after c in its triangle.
+  auto next_corner = [](uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; };
+  auto previous_corner = [](uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; };
   // For each corner, the decoded vertex across the edge opposite it (vertices_across_edges).
   const std::vector<uint32_t> across = vertices_across_edges(triangles, decoded_count, proper);
   // Traversal position of each row (first appearance), the tie-break.
@@ -126,25 +227,23 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
   std::vector<uint8_t> known(row_count, 0);
   std::vector<uint32_t> score(row_count, 0);
   std::vector<uint8_t> queued(row_count, 0);
-  // Max-heap on (score, earliest first appearance); stale entries are skipped when popped.
-  std::vector<uint64_t> heap;
-  auto push = [&](uint32_t row) {
-    heap.push_back((uint64_t(score[row]) << 32) | uint64_t(~first_seen[row]));
-    std::push_heap(heap.begin(), heap.end());
-  };
+  GreedyQueue queue(seen);
 
   // A neighbour of a newly coded row, across a triangle whose third corner is `triangle_known`
-  // or not. Its entry is pushed when its score changes, and once before that: the heap then
-  // always holds an entry with its current score (more would only be skipped when popped).
+  // or not: queued the first time, raised when its score grows.
   auto gain = [&](uint32_t row, bool triangle_known) {
     if (known[row]) return;
     if (triangle_known) {
       ++score[row];
+      if (queued[row]) {
+        queue.raise(first_seen[row], score[row]);
+        return;
+      }
     } else if (queued[row]) {
       return;
     }
     queued[row] = 1;
-    push(row);
+    queue.push(first_seen[row], score[row]);
   };
 
   auto code = [&](uint32_t row) {
@@ -152,32 +251,29 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     entry.row = row;
     entry.regressors = uint32_t(plan.regressor_rows.size());
     uint32_t found = 0, pair_a = kNone, pair_b = kNone, neighbour = kNone;
-    for (const uint32_t* t = row_triangles.begin(row); t != row_triangles.end(row); ++t) {
-      for (int i = 0; i < 3; ++i) {
-        if (row_of[corner(*t, i)] != row) continue;
-        const uint32_t x = corner(*t, (i + 1) % 3), y = corner(*t, (i + 2) % 3);
-        const bool x_known = known[row_of[x]], y_known = known[row_of[y]];
-        if (x_known && neighbour == kNone) neighbour = row_of[x];
-        if (y_known && neighbour == kNone) neighbour = row_of[y];
-        if (!x_known || !y_known) continue;
-        if (pair_a == kNone) pair_a = row_of[x], pair_b = row_of[y];
-        const uint32_t z = across[3 * size_t(*t) + size_t(i)];
-        if (z == kNone || !known[row_of[z]] || row_of[z] == row || found == kMaxParallelograms) continue;
-        const uint32_t triple[3] = {row_of[x], row_of[y], row_of[z]};
-        // The row fit's regressors: the parallelograms' first distinct rows.
-        for (uint32_t r : triple)
-          if (plan.regressor_rows.size() - entry.regressors < RowFit::kMaxRegressors &&
-              std::find(plan.regressor_rows.begin() + entry.regressors, plan.regressor_rows.end(), r) ==
-                  plan.regressor_rows.end())
-            plan.regressor_rows.push_back(r);
-        if (found == 0) {
-          for (int j = 0; j < 3; ++j) entry.ref[j] = triple[j];
-          entry.more = uint32_t(plan.more_refs.size());
-        } else {
-          plan.more_refs.insert(plan.more_refs.end(), triple, triple + 3);
-        }
-        ++found;
+    for (const uint32_t* c = row_corners.begin(row); c != row_corners.end(row); ++c) {
+      const uint32_t x = corner_row[next_corner(*c)], y = corner_row[previous_corner(*c)];
+      const bool x_known = known[x], y_known = known[y];
+      if (x_known && neighbour == kNone) neighbour = x;
+      if (y_known && neighbour == kNone) neighbour = y;
+      if (!x_known || !y_known) continue;
+      if (pair_a == kNone) pair_a = x, pair_b = y;
+      const uint32_t z = across[*c];
+      if (z == kNone || !known[row_of[z]] || row_of[z] == row || found == kMaxParallelograms) continue;
+      const uint32_t triple[3] = {x, y, row_of[z]};
+      // The row fit's regressors: the parallelograms' first distinct rows.
+      for (uint32_t r : triple)
+        if (plan.regressor_rows.size() - entry.regressors < RowFit::kMaxRegressors &&
+            std::find(plan.regressor_rows.begin() + entry.regressors, plan.regressor_rows.end(), r) ==
+                plan.regressor_rows.end())
+          plan.regressor_rows.push_back(r);
+      if (found == 0) {
+        for (int j = 0; j < 3; ++j) entry.ref[j] = triple[j];
+        entry.more = uint32_t(plan.more_refs.size());
+      } else {
+        plan.more_refs.insert(plan.more_refs.end(), triple, triple + 3);
       }
+      ++found;
     }
     if (found > 0) {
       entry.kind = PredictorKind::parallelogram;
@@ -194,26 +290,18 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     plan.entries.push_back(entry);
     known[row] = 1;
     // Neighbours gain a known triangle where their other corner was already known.
-    for (const uint32_t* t = row_triangles.begin(row); t != row_triangles.end(row); ++t)
-      for (int i = 0; i < 3; ++i) {
-        if (row_of[corner(*t, i)] != row) continue;
-        const uint32_t x = row_of[corner(*t, (i + 1) % 3)], y = row_of[corner(*t, (i + 2) % 3)];
-        gain(x, known[y]);
-        gain(y, known[x]);
-      }
+    for (const uint32_t* c = row_corners.begin(row); c != row_corners.end(row); ++c) {
+      const uint32_t x = corner_row[next_corner(*c)], y = corner_row[previous_corner(*c)];
+      gain(x, known[y]);
+      gain(y, known[x]);
+    }
   };
 
   for (uint32_t next = 0; next < seen; ++next) {
     if (known[by_first[next]]) continue;
     code(by_first[next]);  // a new component (or an isolated vertex): nothing known around it
-    while (!heap.empty()) {
-      std::pop_heap(heap.begin(), heap.end());
-      const uint64_t top = heap.back();
-      heap.pop_back();
-      const uint32_t row = by_first[~uint32_t(top)];
-      if (known[row] || uint32_t(top >> 32) != score[row]) continue;
-      code(row);
-    }
+    uint32_t position;
+    while (queue.pop(position, [&](uint32_t p) { return score[by_first[p]]; })) code(by_first[position]);
   }
   for (uint32_t row = 0; row < row_count; ++row) {
     if (known[row]) continue;
