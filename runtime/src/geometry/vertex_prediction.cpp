@@ -29,8 +29,8 @@ struct Lists {
 // The greedy order's queue: the rows waiting to be coded, popped by highest score (known
 // triangles), ties to the lowest traversal position. Scores only grow, by one at a time. Each
 // score below kBucketScores has a bucket: a two-level bitset over traversal positions, whose
-// lowest set bit is the tie-break's winner; the rare rows with higher scores (a vertex in more
-// than kBucketScores triangles) wait in a binary heap above every bucket. Push, raise and pop cost
+// lowest set bit is the tie-break's winner; the rare rows with higher scores (a vertex in at least
+// kBucketScores known triangles) wait in a binary heap above every bucket. Push, raise and pop cost
 // a few word operations where the binary heap of (score, position) pairs it replaces cost log n
 // unpredictable steps per pop (building horse's plan: about 40 % of the time).
 class GreedyQueue {
