@@ -1,5 +1,7 @@
 #include "geometry/vertex_prediction.h"
 
+#include "connectivity/edgebreaker_core.h"
+
 #include <algorithm>
 #include <bit>
 #include <string>
@@ -7,6 +9,9 @@
 namespace coddyac::geometry {
 
 namespace {
+
+using connectivity::next_corner;
+using connectivity::prev_corner;
 
 constexpr uint32_t kNone = ~0u;
 
@@ -137,11 +142,11 @@ std::vector<uint32_t> vertices_across_edges(const std::vector<uint32_t>& triangl
   order.reserve(corners);
   for (size_t t = 0; 3 * t < corners; ++t) {
     if (!proper(t)) continue;
-    for (size_t i = 0; i < 3; ++i) {
-      const uint32_t a = triangles[3 * t + (i + 1) % 3], b = triangles[3 * t + (i + 2) % 3];
-      low[3 * t + i] = std::min(a, b);
-      high[3 * t + i] = std::max(a, b);
-      order.push_back(uint32_t(3 * t + i));
+    for (uint32_t c = uint32_t(3 * t); c < 3 * t + 3; ++c) {
+      const uint32_t a = triangles[next_corner(c)], b = triangles[prev_corner(c)];
+      low[c] = std::min(a, b);
+      high[c] = std::max(a, b);
+      order.push_back(c);
     }
   }
   std::vector<uint32_t> sorted(order.size());
@@ -205,9 +210,6 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
       if (proper(t))
         for (uint32_t c = uint32_t(3 * t); c < 3 * t + 3; ++c) add(corner_row[c], c);
   });
-  // The corners after c in its triangle.
-  auto next_corner = [](uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; };
-  auto previous_corner = [](uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; };
   // For each corner, the decoded vertex across the edge opposite it (vertices_across_edges).
   const std::vector<uint32_t> across = vertices_across_edges(triangles, decoded_count, proper);
   // Traversal position of each row (first appearance), the tie-break.
@@ -252,7 +254,7 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     entry.regressors = uint32_t(plan.regressor_rows.size());
     uint32_t found = 0, pair_a = kNone, pair_b = kNone, neighbour = kNone;
     for (const uint32_t* c = row_corners.begin(row); c != row_corners.end(row); ++c) {
-      const uint32_t x = corner_row[next_corner(*c)], y = corner_row[previous_corner(*c)];
+      const uint32_t x = corner_row[next_corner(*c)], y = corner_row[prev_corner(*c)];
       const bool x_known = known[x], y_known = known[y];
       if (x_known && neighbour == kNone) neighbour = x;
       if (y_known && neighbour == kNone) neighbour = y;
@@ -291,7 +293,7 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     known[row] = 1;
     // Neighbours gain a known triangle where their other corner was already known.
     for (const uint32_t* c = row_corners.begin(row); c != row_corners.end(row); ++c) {
-      const uint32_t x = corner_row[next_corner(*c)], y = corner_row[previous_corner(*c)];
+      const uint32_t x = corner_row[next_corner(*c)], y = corner_row[prev_corner(*c)];
       gain(x, known[y]);
       gain(y, known[x]);
     }
