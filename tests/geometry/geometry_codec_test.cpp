@@ -162,12 +162,18 @@ CoefficientErrors coefficient_errors(const Fixture& fx, const Eigen::MatrixXd& e
 TEST(GeometryCodec, ClosedLoopCoefficientErrorStaysWithinOneStep) {
   // Prediction along the traversal uses the decoded values, so the error of every coefficient is
   // its own quantization error (one of its two nearest levels), wherever it is in the traversal:
-  // no drift from the start of the traversal to its end.
+  // no drift from the start of the traversal to its end. (The values before the decoder's
+  // smoothing, a post-filter outside the loop: its strengths zeroed.)
   Fixture fx = make_fixture(30, 30, 16, 4, {100, 400});
   const double D = 1.0 / 300;
   const double Q = 1.0 / 2000;
   auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {10, D, Q});
   ASSERT_TRUE(encoded);
+  ASSERT_EQ(encoded->bytes[4], geometry::kVersion);
+  if (encoded->bytes[7] & geometry::kSmoothedFlag) {
+    const size_t smoothing = geometry::smoothing_offset(10, encoded->bytes[5]);
+    std::fill(encoded->bytes.begin() + smoothing, encoded->bytes.begin() + smoothing + 10, 0);
+  }
   auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
   ASSERT_TRUE(decoded);
   using namespace cooker::geometry_detail;
@@ -218,7 +224,7 @@ TEST(GeometryCodec, EncoderModelOfTheDecoderIsExact) {
   auto bytes = write_segment(pca, *basis, *coefficients, *plan);
   auto decoded = decode_geometry(bytes, fx.connectivity);
   ASSERT_TRUE(decoded) << decoded.error().describe();
-  DecodedSegment model = dequantized_segment(pca, *basis, *coefficients);
+  DecodedSegment model = dequantized_segment(pca, *basis, *coefficients, *plan);
   EXPECT_EQ(decoded->mean, model.mean);
   EXPECT_EQ(decoded->basis, model.basis);
   EXPECT_EQ(decoded->coefficients, model.coefficients);
@@ -245,7 +251,7 @@ TEST(GeometryCodec, EveryStreamCountAndThreadCountDecodesTheSameValues) {
     for (uint32_t s = 0; s < S; ++s) EXPECT_LT(coefficients->layout.first[s], coefficients->layout.first[s + 1]);
     auto bytes = write_segment(pca, *basis, *coefficients, *plan);
     ASSERT_EQ(bytes[5], S);
-    DecodedSegment model = dequantized_segment(pca, *basis, *coefficients);
+    DecodedSegment model = dequantized_segment(pca, *basis, *coefficients, *plan);
     if (S == 1) first_coefficients = model.coefficients;
     EXPECT_EQ(model.coefficients, first_coefficients) << S << " streams";
     for (uint32_t threads : {1u, 2u, 3u, 8u}) {
@@ -301,7 +307,7 @@ TEST(GeometryCodec, ErrorEstimateMatchesMeasuredError) {
   std::vector<double> coefficient_terms = coefficient_error_terms(pca, *coefficients);
   double estimate = pca.tail_energy(12) + terms.mean;
   for (int k = 0; k < 12; ++k) estimate += terms.basis[k] + coefficient_terms[k];
-  MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, *basis, *coefficients), 1);
+  MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, *basis, *coefficients, *plan), 1);
   EXPECT_NEAR(estimate, measured.squared, 0.05 * measured.squared);
 }
 
@@ -319,8 +325,10 @@ TEST(GeometryCodec, RefittedCoefficientsFitTheQuantizedBasisBest) {
   ASSERT_EQ(targets.rows(), Eigen::Index(pca.vertex_count));
   ASSERT_EQ(targets.cols(), Eigen::Index(K));
   QuantizedCoefficients unused;
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
   auto squared_error = [&](const Eigen::MatrixXd& projections) {
-    DecodedSegment segment = dequantized_segment(pca, *basis, unused);
+    DecodedSegment segment = dequantized_segment(pca, *basis, unused, *plan);
     segment.coefficients.resize(size_t(pca.vertex_count) * K);
     for (uint32_t i = 0; i < pca.vertex_count; ++i)
       for (uint32_t k = 0; k < K; ++k)
@@ -343,12 +351,12 @@ TEST(GeometryCodec, QuantizedSegmentEstimateMatchesMeasuredError) {
   ASSERT_TRUE(plan);
   auto segment = quantize_segment(pca, 12, 1.0 / 800, 1.0 / 2000, *plan);
   ASSERT_TRUE(segment) << segment.error().describe();
-  MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, segment->basis, segment->coefficients), 1);
+  MeasuredError measured = measure_error(fx.view(), dequantized_segment(pca, segment->basis, segment->coefficients, *plan), 1);
   EXPECT_NEAR(segment->error, measured.squared, 0.05 * measured.squared);
   // What write_segment writes decodes to exactly that model.
   auto decoded = decode_geometry(write_segment(pca, segment->basis, segment->coefficients, *plan), fx.connectivity);
   ASSERT_TRUE(decoded) << decoded.error().describe();
-  EXPECT_EQ(decoded->coefficients, dequantized_segment(pca, segment->basis, segment->coefficients).coefficients);
+  EXPECT_EQ(decoded->coefficients, dequantized_segment(pca, segment->basis, segment->coefficients, *plan).coefficients);
 }
 
 // A grid whose rest shape is irregular (every vertex moved within its cell) under smooth motion
@@ -390,7 +398,7 @@ TEST(GeometryCodec, RowFitOnAndOffBothDecodeExactly) {
     EXPECT_EQ(bytes[6], row_fit ? 1 : 0);
     auto decoded = decode_geometry(bytes, fx.connectivity);
     ASSERT_TRUE(decoded) << decoded.error().describe();
-    EXPECT_EQ(decoded->coefficients, dequantized_segment(pca, segment->basis, segment->coefficients).coefficients);
+    EXPECT_EQ(decoded->coefficients, dequantized_segment(pca, segment->basis, segment->coefficients, *plan).coefficients);
     sizes[row_fit] = bytes.size();
   }
   // On an irregular mesh the refined predictions leave smaller residuals.
@@ -474,8 +482,10 @@ struct TwoStreamSegment {
     auto segment = quantize_segment(without_period, 16, 1.0 / 20000, 1.0 / 20000, plan, fit_streams);
     EXPECT_TRUE(segment) << segment.error().describe();
     if (!segment) return {};
+    // Versions before the smoothing's carry none.
+    if (version < geometry::kFirstSmoothingVersion) segment->coefficients.smoothing.clear();
     return {write_segment(without_period, segment->basis, segment->coefficients, plan, version),
-            dequantized_segment(without_period, segment->basis, segment->coefficients).coefficients};
+            dequantized_segment(without_period, segment->basis, segment->coefficients, plan).coefficients};
   }
 };
 
@@ -617,7 +627,7 @@ TEST(GeometryCodec, LoopingMotionIsPredictedOnePeriodBack) {
     auto decoded = decode_geometry(bytes, looping.connectivity);
     EXPECT_TRUE(decoded) << decoded.error().describe();
     if (decoded) {
-      const DecodedSegment model = dequantized_segment(p, *basis, *coefficients);
+      const DecodedSegment model = dequantized_segment(p, *basis, *coefficients, *plan);
       EXPECT_EQ(decoded->mean, model.mean);
       EXPECT_EQ(decoded->basis, model.basis);
       EXPECT_EQ(decoded->coefficients, model.coefficients);

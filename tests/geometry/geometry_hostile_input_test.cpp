@@ -115,6 +115,39 @@ TEST(GeometryHostileInput, RandomBytesNeverCrash) {
   }
 }
 
+TEST(GeometryHostileInput, AnySmoothingStrengthsDecodeToFiniteValues) {
+  // The strengths are not checked (every nibble is a valid strength, 0 to 15/16): whatever they
+  // are, the decoded coefficients stay finite, and the header without them is truncated. The
+  // segment is given the smoothing flag and strengths in front of its streams if it has none.
+  Encoded e = encode_small();
+  ASSERT_EQ(e.bytes[4], geometry::kVersion);
+  const uint32_t K = geometry::read_u32(&e.bytes[16]);
+  const size_t at = geometry::smoothing_offset(K, e.bytes[5]);
+  if (!(e.bytes[7] & geometry::kSmoothedFlag)) {
+    e.bytes[7] |= geometry::kSmoothedFlag;
+    e.bytes.insert(e.bytes.begin() + at, K, 0);
+  }
+  ASSERT_TRUE(decode_geometry(e.bytes, e.connectivity));
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<uint8_t> bytes = e.bytes;
+    for (size_t i = 0; i < size_t(K); ++i) bytes[at + i] = trial == 0 ? 0xFF : uint8_t(rng());
+    auto r = decode_geometry(bytes, e.connectivity);
+    ASSERT_TRUE(r) << r.error().describe();
+    expect_well_formed(*r, e.connectivity.input_vertex_count);
+    for (float c : r->coefficients) ASSERT_TRUE(std::isfinite(c));
+  }
+  auto cut = decode_geometry(std::span<const uint8_t>(e.bytes.data(), at + size_t(K) - 1), e.connectivity);
+  ASSERT_FALSE(cut);
+  EXPECT_EQ(cut.error().code, ErrorCode::truncated);
+  // The smoothing byte's other bits are reserved.
+  std::vector<uint8_t> reserved = e.bytes;
+  reserved[7] |= 2;
+  auto refused = decode_geometry(reserved, e.connectivity);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::corrupt);
+}
+
 std::vector<uint8_t> header(uint32_t vertices, uint32_t frames, uint32_t bases, size_t payload) {
   std::vector<uint8_t> h(geometry::header_bytes(bases, 1) + payload, 0);  // weights 0: valid
   std::memcpy(h.data(), geometry::kMagic, 4);

@@ -476,6 +476,7 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
   std::vector<uint8_t> magnitudes(size_t(V) * K, 0);
   int32_t* q = out.values.data();
   const float lambda_f = float(lambda);
+  out.classes.assign(size_t(V) * K, 0);
   for_each_row(plan, q, K, layout, out.fit_streams, out.weights.data(), fit_terms.data(),
                [&](const geometry::VertexPrediction& entry, auto& predictor) {
     geometry::ResidualModel* context_models = &models[size_t(geometry::prediction_context(entry.kind)) * K];
@@ -499,10 +500,12 @@ Result<QuantizedCoefficients> quantize_coefficients(const TrajectoryPca& pca, ui
       const float j_high =
           residual_cost(context_models[k], context, r_low + 1, shift, sign_context) + lambda_f * d_high * d_high;
       const int32_t residual = j_high < j_low ? r_low + 1 : r_low;
+      out.estimated_bits += double(j_high < j_low ? j_high - lambda_f * d_high * d_high : j_low - lambda_f * d_low * d_low);
       update_residual_model(context_models[k], context, residual, shift, sign_context);
       row[k] = int32_t(prediction + residual);
       predictor.commit(row[k]);
       row_magnitude[k] = geometry::context_magnitude(residual, shift);
+      out.classes[size_t(entry.row) * K + k] = row_magnitude[k] != 0;
       own.add(row_magnitude[k]);
     }
   });
@@ -567,11 +570,14 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   std::vector<std::vector<uint8_t>> streams(S);
   for (uint32_t s = 0; s < S; ++s) streams[s] = encoders[s].finish();
 
-  std::vector<uint8_t> out(geometry::header_bytes(K, S));
+  // Versions before 9 carry no smoothing.
+  const bool smoothed = version >= geometry::kFirstSmoothingVersion && !coefficients.smoothing.empty();
+  std::vector<uint8_t> out(geometry::header_bytes(K, S, smoothed));
   std::memcpy(out.data(), geometry::kMagic, 4);
   out[4] = version;
   out[5] = uint8_t(S);
   out[6] = coefficients.fit_streams;
+  out[7] = smoothed ? geometry::kSmoothedFlag : 0;
   geometry::write_u32(&out[8], pca.vertex_count);
   geometry::write_u32(&out[12], pca.frame_count);
   geometry::write_u32(&out[16], K);
@@ -584,6 +590,12 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
   for (uint32_t s = 1; s < S; ++s) geometry::write_u32(&out[geometry::stream_blocks_offset(K) + 4 * size_t(s - 1)], layout.first[s]);
   for (uint32_t s = 0; s + 1 < S; ++s)
     geometry::write_u32(&out[geometry::stream_sizes_offset(K, S) + 4 * size_t(s)], uint32_t(streams[s].size()));
+  if (smoothed) {
+    assert(coefficients.smoothing.size() == size_t(K) * geometry::kSmoothingClasses);
+    for (uint32_t k = 0; k < K; ++k)
+      out[geometry::smoothing_offset(K, S) + k] =
+          uint8_t(coefficients.smoothing[2 * size_t(k)] | (coefficients.smoothing[2 * size_t(k) + 1] << 4));
+  }
   for (const std::vector<uint8_t>& stream : streams) out.insert(out.end(), stream.begin(), stream.end());
   return out;
 }
@@ -591,7 +603,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
 std::vector<size_t> stream_sizes(std::span<const uint8_t> segment) {
   const uint32_t S = segment[5], K = geometry::read_u32(&segment[16]);
   std::vector<size_t> sizes(S);
-  size_t rest = segment.size() - geometry::header_bytes(K, S);
+  size_t rest = segment.size() - geometry::header_bytes(K, S, (segment[7] & geometry::kSmoothedFlag) != 0);
   for (uint32_t s = 0; s + 1 < S; ++s) {
     sizes[s] = geometry::read_u32(&segment[geometry::stream_sizes_offset(K, S) + 4 * size_t(s)]);
     rest -= sizes[s];
@@ -614,8 +626,11 @@ uint8_t streams_where_the_fit_pays(const std::vector<size_t>& with_fit, const st
   return streams;
 }
 
-DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
-                                   const QuantizedCoefficients& coefficients) {
+namespace {
+
+// The segment as decoded, before the smoothing.
+DecodedSegment unsmoothed_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                  const QuantizedCoefficients& coefficients) {
   const uint32_t K = basis.basis_count;
   const size_t values = size_t(pca.frame_count) * 3;
   DecodedSegment segment;
@@ -632,6 +647,71 @@ DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasi
   for (size_t i = 0; i < coefficients.values.size(); ++i)
     segment.coefficients[i] = geometry::dequantize(coefficients.values[i], coefficients.step);
   return segment;
+}
+
+}  // namespace
+
+DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                   const QuantizedCoefficients& coefficients, const geometry::VertexPredictionPlan& plan) {
+  DecodedSegment segment = unsmoothed_segment(pca, basis, coefficients);
+  if (!coefficients.smoothing.empty())
+    geometry::smooth_segment(plan.neighbours, segment, coefficients.step, coefficients.classes, coefficients.smoothing);
+  return segment;
+}
+
+std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                     QuantizedCoefficients& coefficients, const geometry::VertexPredictionPlan& plan,
+                                     const Eigen::MatrixXd* targets, double other_error) {
+  coefficients.smoothing.clear();
+  const uint32_t K = coefficients.basis_count, V = pca.vertex_count;
+  if (K == 0 || coefficients.classes.size() != size_t(V) * K) return coefficient_error_terms(pca, coefficients, targets);
+  DecodedSegment segment = unsmoothed_segment(pca, basis, coefficients);
+  const std::vector<float> weights = geometry::neighbour_weights(plan.neighbours, segment.coefficients, segment.basis,
+                                                                 K, segment.frame_count, coefficients.step);
+  std::vector<float> differences(segment.coefficients.size());
+  geometry::neighbour_differences(plan.neighbours, weights, K, segment.coefficients, differences);
+  const double scale = coefficient_scale(pca);
+  auto wanted = [&](uint32_t i, uint32_t k) { return (targets ? (*targets)(i, k) : pca.projections(i, k)) * scale; };
+  // Least squares per (k, class): the strength a minimising |wanted - c - a d|^2.
+  constexpr int C = geometry::kSmoothingClasses;
+  std::vector<double> dot(size_t(K) * C, 0.0), norm(size_t(K) * C, 0.0);
+  for (uint32_t i = 0; i < V; ++i)
+    for (uint32_t k = 0; k < K; ++k) {
+      const size_t at = size_t(i) * K + k;
+      const size_t slot = size_t(k) * C + coefficients.classes[at];
+      const double d = differences[at];
+      dot[slot] += d * (wanted(i, k) - double(segment.coefficients[at]));
+      norm[slot] += d * d;
+    }
+  coefficients.smoothing.assign(size_t(K) * C, 0);
+  for (size_t slot = 0; slot < dot.size(); ++slot)
+    if (norm[slot] > 0.0 && dot[slot] > 0.0)
+      coefficients.smoothing[slot] = uint8_t(std::min<long>(
+          std::lround(dot[slot] / norm[slot] / double(geometry::kSmoothingUnit)), geometry::kMaxSmoothingStrength));
+  const std::vector<double> unsmoothed = coefficient_error_terms(pca, coefficients, targets);
+  if (!geometry::smoothing_active(coefficients.smoothing)) {
+    coefficients.smoothing.clear();
+    return unsmoothed;
+  }
+  geometry::apply_smoothing(differences, coefficients.classes, coefficients.smoothing, K, segment.coefficients);
+  std::vector<double> terms(K, 0.0);
+  for (uint32_t i = 0; i < V; ++i)
+    for (uint32_t k = 0; k < K; ++k) {
+      const double d = wanted(i, k) - double(segment.coefficients[size_t(i) * K + k]);
+      terms[k] += d * d;
+    }
+  double before = other_error, after = 0.0;
+  for (uint32_t k = 0; k < K; ++k) {
+    terms[k] *= double(pca.frame_count);  // |b_k|^2 = F
+    before += unsmoothed[k];
+    after += terms[k];
+  }
+  after += other_error;
+  if (!smoothing_pays(before - after, before, coefficients.estimated_bits, K)) {
+    coefficients.smoothing.clear();
+    return unsmoothed;
+  }
+  return terms;
 }
 
 ErrorTerms basis_error_terms(const TrajectoryPca& pca, const QuantizedBasis& basis) {
@@ -723,7 +803,8 @@ Result<QuantizedSegment> quantize_segment(const TrajectoryPca& pca, uint32_t bas
   if (!coefficients) return coefficients.error();
   QuantizedSegment out{std::move(*basis), std::move(*coefficients), pca.tail_energy(K) + terms.mean};
   for (double t : terms.basis) out.error += t;
-  for (double t : coefficient_error_terms(pca, out.coefficients, &targets)) out.error += t;
+  const double other_error = out.error;
+  for (double t : choose_smoothing(pca, out.basis, out.coefficients, plan, &targets, other_error)) out.error += t;
   return out;
 }
 

@@ -48,6 +48,14 @@ struct QuantizedCoefficients {
   std::vector<uint16_t> fit_scales;  // K: the row fit's scale per coefficient (row_fit.h)
   uint8_t fit_streams = 0;  // bit s: stream s refines its predictions by the row fit (geometry_format.h)
   geometry::StreamLayout layout;  // the independent coder streams' coefficient blocks (geometry_format.h)
+  // V x K: each value's smoothing class (1 where its residual's context magnitude is not 0,
+  // coefficient_smoothing.h); empty when the values were rounded without coding (lambda 0).
+  std::vector<uint8_t> classes;
+  // K x kSmoothingClasses strengths the decoder smooths with (choose_smoothing); empty: none.
+  std::vector<uint8_t> smoothing;
+  // The coefficient residuals' bits under the coder's models as the quantizer chose them (0 with
+  // lambda 0): what choose_smoothing weighs its header against.
+  double estimated_bits = 0.0;
 };
 
 // How many independent streams a segment is coded in: one for small segments (each stream costs
@@ -111,9 +119,32 @@ uint8_t streams_where_the_fit_pays(const std::vector<size_t>& with_fit, const st
 // 0 to 1.3 % smaller, and its files come out as small without it there.
 inline constexpr double kMinFitSaving = 0.02;
 
-// The segment exactly as decode_geometry returns it for these values.
+// The segment exactly as decode_geometry returns it for these values (smoothed over `plan`'s
+// neighbours by coefficients.smoothing).
 DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasis& basis,
-                                   const QuantizedCoefficients& coefficients);
+                                   const QuantizedCoefficients& coefficients, const geometry::VertexPredictionPlan& plan);
+
+// Chooses the decoder's smoothing strengths (coefficient_smoothing.h) for these values: per
+// coefficient and class, the least-squares strength toward `targets` (as in quantize_coefficients;
+// nullptr: the PCA's projections), rounded to the format's sixteenths. Sets
+// coefficients.smoothing, unless there are no classes or the smoothing does not pay for its K
+// header bytes (smoothing_pays, with `other_error` the segment's error besides the
+// coefficients'), and returns the coefficient error terms of the values as the decoder will
+// have them (as coefficient_error_terms).
+std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                     QuantizedCoefficients& coefficients, const geometry::VertexPredictionPlan& plan,
+                                     const Eigen::MatrixXd* targets = nullptr, double other_error = 0.0);
+
+// Whether removing `removed` of a segment's squared error `error` is worth `header_bytes` more,
+// for coefficients coded in `coefficient_bits`. At the rates Coddyac works at, a file's size goes
+// as its KG error to the power -0.5 (measured on horse: +-10 % of the target moves the size by
+// -+5 %), so as the squared error to the power -0.25: removing a share r of the error is worth
+// about r / 4 of the bits once the rate control has grown the steps to the target. Half of that
+// is required: with r / 4, Fox, MorphStressTest and AnimatedMorphSphere (small meshes, small
+// gains) came out 0.1 to 0.7 % larger than without the smoothing; with r / 8 none is larger.
+inline bool smoothing_pays(double removed, double error, double coefficient_bits, size_t header_bytes) {
+  return error > 0.0 && 0.125 * (removed / error) * coefficient_bits > 8.0 * double(header_bytes);
+}
 
 // Sum over rows of the dequantized coefficient squared, per k.
 std::vector<double> coefficient_energies(const QuantizedCoefficients& coefficients, uint32_t vertex_count);

@@ -1,5 +1,5 @@
 coddyac_runtime_library(coddyac_geometry_decoder
-  SOURCES vertex_prediction.cpp temporal_coding.cpp geometry_decoder.cpp segment_reconstruct.cpp
+  SOURCES vertex_prediction.cpp coefficient_smoothing.cpp temporal_coding.cpp geometry_decoder.cpp segment_reconstruct.cpp
   DEPS coddyac_entropy)
 # GCC pairs the two probability estimates of each binary model into one SSE register at every
 # update (moves between general and vector registers around two scalar adds): ~8 extra

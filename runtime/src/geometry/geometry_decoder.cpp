@@ -1,5 +1,6 @@
 #include "geometry/geometry_decoder.h"
 
+#include "geometry/coefficient_smoothing.h"
 #include "entropy/range_coder.h"
 #include "geometry/geometry_format.h"
 #include "geometry/residual_coding.h"
@@ -328,12 +329,14 @@ Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, 
                                               std::to_string(geometry::kMaxStreams) + " allowed)");
   const uint8_t flags = bytes[6];
   const uint8_t known_flags = version == 6 ? geometry::kVersion6FlagRowFit : uint8_t((1u << streams) - 1u);
-  if ((flags & ~known_flags) != 0 || bytes[7] != 0)
+  const uint8_t known_smoothing = version >= geometry::kFirstSmoothingVersion ? geometry::kSmoothedFlag : 0;
+  if ((flags & ~known_flags) != 0 || (bytes[7] & ~known_smoothing) != 0)
     return make_error(ErrorCode::corrupt, "geometry: reserved header bits are not zero");
   GeometryHeaderInfo info;
   info.fit_streams = version == 6 && flags != 0 ? uint8_t((1u << streams) - 1u) : flags;
   info.stream_count = streams;
   info.streams_declare_period = version >= geometry::kFirstPeriodVersion;
+  info.smoothed = (bytes[7] & known_smoothing) != 0;
   info.vertex_count = geometry::read_u32(&bytes[8]);
   info.frame_count = geometry::read_u32(&bytes[12]);
   info.basis_count = geometry::read_u32(&bytes[16]);
@@ -376,11 +379,11 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   auto info = read_geometry_header(bytes, limits);
   if (!info) return info.error();
   const uint32_t V = info->vertex_count, F = info->frame_count, K = info->basis_count;
-  if (V != plan.row_count || plan.entries.size() != plan.row_count)
+  if (V != plan.row_count || plan.entries.size() != plan.row_count || plan.neighbours.offsets.size() != size_t(V) + 1)
     return make_error(ErrorCode::corrupt, "geometry: " + std::to_string(V) + " vertices, the connectivity has " +
                                               std::to_string(plan.row_count));
   const uint32_t S = info->stream_count;
-  const size_t header_bytes = geometry::header_bytes(K, S);
+  const size_t header_bytes = geometry::header_bytes(K, S, info->smoothed);
   if (bytes.size() < header_bytes)
     return make_error(ErrorCode::truncated, "geometry: " + std::to_string(bytes.size()) + " bytes, the header of " +
                                                 std::to_string(K) + " bases and " + std::to_string(S) +
@@ -524,6 +527,26 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
       const int32_t* q = stream.values.data() + size_t(v) * stream.columns;
       float* block = out + layout.first[s];
       for (uint32_t i = 0; i < stream.columns; ++i) block[i] = geometry::dequantize(q[i], coefficient_step);
+    }
+  }
+  if (info->smoothed) {
+    try {
+      std::vector<uint8_t> strengths(size_t(K) * geometry::kSmoothingClasses);
+      for (uint32_t k = 0; k < K; ++k) {
+        const uint8_t packed = bytes[geometry::smoothing_offset(K, S) + k];
+        strengths[2 * size_t(k)] = packed & 15;
+        strengths[2 * size_t(k) + 1] = packed >> 4;
+      }
+      // Each stream's block, classed by its residuals' context magnitudes.
+      geometry::smooth_segment_with(plan.neighbours, segment, coefficient_step, strengths,
+                               [&](std::span<const float> differences) {
+                                 for (uint32_t s = 0; s < S; ++s)
+                                   geometry::apply_smoothing(differences, decoder.streams[s].magnitudes, strengths, K,
+                                                             segment.coefficients, layout.first[s],
+                                                             decoder.streams[s].columns);
+                               });
+    } catch (const std::bad_alloc&) {
+      return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the smoothing's arrays");
     }
   }
   return segment;

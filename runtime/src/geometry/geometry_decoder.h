@@ -47,6 +47,8 @@ struct GeometryHeaderInfo {
   uint8_t fit_streams = 0;
   // Version 8 on: each stream starts with the segment's period (geometry_format.h).
   bool streams_declare_period = false;
+  // Version 9 on: the decoded coefficients are smoothed (geometry/coefficient_smoothing.h).
+  bool smoothed = false;
 };
 Result<GeometryHeaderInfo> read_geometry_header(std::span<const uint8_t> bytes, const GeometryLimits& limits = {});
 

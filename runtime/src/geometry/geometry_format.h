@@ -2,9 +2,11 @@
 //
 // Layout (little endian):
 //   0  'C' 'D' 'Y' 'G'            magic
-//   4  u8 version (8), u8 stream count S (1..kMaxStreams), u8 flags (bit s < S: stream s
-//      refines its predictions by the row fit, fit_in_stream; the others 0), u8 0. Version 6
-//      (read too) had one flag for every stream: bit 0, the fit in all of them.
+//   4  u8 version (9), u8 stream count S (1..kMaxStreams), u8 flags (bit s < S: stream s
+//      refines its predictions by the row fit, fit_in_stream; the others 0), u8 smoothing flags
+//      (version 9, bit 0: the coefficients are smoothed, the strengths below are present; the
+//      other bits 0; 0 before version 9). Version 6 (read too) had one flag for every stream:
+//      bit 0, the fit in all of them.
 //   8  u32 vertex_count V          (= the connectivity's input_vertex_count)
 //  12  u32 frame_count F           (>= 1)
 //  16  u32 basis_count K           (<= min(V, 3F))
@@ -19,7 +21,10 @@
 //                                 increasing, within (0, K))
 //  28 + 7K + 4(S - 1): (S - 1) x u32: the byte sizes of streams 0 .. S-2 (the last one takes the
 //                                 rest)
-//  28 + 7K + 8(S - 1): S independent range coded streams. Stream s holds
+//  28 + 7K + 8(S - 1): (version 9, smoothing flag set) K x u8 smoothing strengths: coefficient
+//                                 k's for values with a small residual in bits 0-3, for the others
+//                                 in bits 4-7, in sixteenths (coefficient_smoothing.h)
+//  header_bytes(K, S, version, smoothed): S independent range coded streams. Stream s holds
 //     (version 8) the segment's period P in period_bits(F) direct bits: 0 none, else 1 .. F - 1
 //        frames (the motion repeats: a looping cycle; the same P in every stream);
 //     the temporal vectors j = s, s + S, ... (j = 0 the mean, j = k + 1 basis k), each: temporal
@@ -32,7 +37,9 @@
 //        stream* (StreamLayout). In a stream whose flag is set, a parallelogram row's prediction
 //        is refined by the row fit over its earlier coefficients in this stream (row_fit.h).
 // The streams share nothing (models, contexts, bytes): a decoder may run them on several threads.
-// All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step.
+// All values are integers q (|q| <= kMaxQuantized) and stand for float(q) * step; a version 9
+// segment with the smoothing flag then smooths its decoded coefficients over the mesh by the
+// header's strengths.
 #pragma once
 
 #include "entropy/range_coder.h"
@@ -46,10 +53,11 @@
 namespace coddyac::geometry {
 
 inline constexpr uint8_t kMagic[4] = {'C', 'D', 'Y', 'G'};
-// 8: periodic temporal prediction; 7: the row fit chosen per stream (read too); 6: the row fit
+// 9: coefficient smoothing; 8: periodic temporal prediction; 7: the row fit chosen per stream (read too); 6: the row fit
 // (read too); 5: the coder's adaptation rates 1/8 and 1/64.
-inline constexpr uint8_t kVersion = 8;
+inline constexpr uint8_t kVersion = 9;
 inline constexpr uint8_t kFirstPeriodVersion = 8;
+inline constexpr uint8_t kFirstSmoothingVersion = 9;
 inline constexpr uint8_t kOldestReadVersion = 6;
 inline constexpr size_t kFixedHeaderBytes = 28;
 inline constexpr uint32_t kMaxStreams = 4;
@@ -65,8 +73,12 @@ inline constexpr bool fit_in_every_stream(uint8_t fit_streams, uint32_t streams)
 }
 // Version 6's only flag: the fit in every stream.
 inline constexpr uint8_t kVersion6FlagRowFit = 1;
-inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams) {
+inline constexpr size_t smoothing_offset(uint32_t basis_count, uint32_t streams) {
   return kFixedHeaderBytes + 7 * size_t(basis_count) + 8 * size_t(streams - 1);
+}
+inline constexpr uint8_t kSmoothedFlag = 1;  // header byte 7, version 9 on
+inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams, bool smoothed = false) {
+  return smoothing_offset(basis_count, streams) + (smoothed ? size_t(basis_count) : 0);
 }
 inline constexpr size_t fit_scales_offset(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
 inline constexpr size_t stream_blocks_offset(uint32_t basis_count) { return kFixedHeaderBytes + 7 * size_t(basis_count); }

@@ -312,6 +312,7 @@ Result<VertexPredictionPlan> build_vertex_prediction(const DecodedConnectivity& 
     entry.row = row;
     plan.entries.push_back(entry);
   }
+  plan.neighbours = build_row_neighbours(connectivity);
   return plan;
 }
 

@@ -14,6 +14,7 @@
 #include <coddyac/connectivity.h>
 #include <coddyac/result.h>
 
+#include "geometry/coefficient_smoothing.h"
 #include "geometry/row_fit.h"
 
 #include <cstdint>
@@ -51,6 +52,7 @@ struct VertexPredictionPlan {
   std::vector<VertexPrediction> entries;  // row_count entries, every row exactly once
   std::vector<uint32_t> more_refs;        // further parallelogram triples, rows coded earlier
   std::vector<uint32_t> regressor_rows;   // see VertexPrediction::regressors
+  RowNeighbours neighbours;               // every row's mesh neighbours (coefficient_smoothing.h)
 };
 
 // Builds the plan. Fails (invalid_argument) on a connectivity that breaks its own contract:

@@ -1,0 +1,107 @@
+// Smoothing of the decoded coefficients over the mesh: a post-filter, outside the prediction loop.
+//
+// Each coefficient field c_k (one value per vertex) is smooth over the surface where the motion is;
+// quantization adds noise that is not, and the rate-distortion quantizer leaves many values at their
+// prediction from the rows coded before them. After decoding, every neighbour of a vertex is known
+// (also those coded after it), so the decoder moves each value toward the weighted mean of its
+// mesh neighbours:
+//   c'_vk = c_vk + a_{k, class} (sum_u w_vu c_uk / sum_u w_vu - c_vk)
+// with class 0 where the value's residual was small (its context magnitude, residual_coding.h,
+// is 0: the value is mostly its prediction) and 1 elsewhere. The encoder fits each a by least
+// squares against the values it wanted and sends it in sixteenths, 0 to 15 (four bits,
+// geometry_format.h). Neighbour weights w_vu = 1 / max(|s_u - s_v|, step): inverse edge lengths
+// on the segment's frame-averaged shape s, computed from the unsmoothed coefficients (a uniform
+// mean smooths across irregular triangles by their vertex spacing instead of their size;
+// measured on horse, inverse lengths remove a quarter more of the error).
+//
+// Measured at KG 0.2 %: it removes a quarter of horse's coefficient error (files 5.8 % smaller
+// once the rate control has grown the steps), 7 % of chicken's (its files 0.7 % smaller); the
+// encoder keeps it per segment only where it pays for its header (docs/design.md).
+//
+// Every operation is a float operation in a fixed order (no reassociation, no contraction:
+// -ffp-contract=off): the encoder's model of the decoder (dequantized_segment) gives the same bits.
+#pragma once
+
+#include <coddyac/connectivity.h>
+#include <coddyac/segment.h>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace coddyac::geometry {
+
+inline constexpr int kSmoothingClasses = 2;
+// Strengths are a = s / 16, s in 0 .. 15: least-squares strengths on horse lie in 0 to 0.85
+// (sharpening, a < 0, is not offered), and a sixteenth's rounding loses under 3 % of a
+// strength's gain.
+inline constexpr float kSmoothingUnit = 1.0f / 16.0f;
+inline constexpr uint8_t kMaxSmoothingStrength = 15;
+
+// Each row's distinct neighbour rows over the connectivity's proper triangles (rows: input
+// vertices; decoded copies of one row share its neighbours), ascending, the lowest
+// kMaxRowNeighbours of them: rows[offsets[v] .. offsets[v + 1]). The cap bounds the smoothing's
+// work by kMaxRowNeighbours multiply-adds per coefficient whatever a connectivity says (real
+// meshes have 5 to 7 neighbours per vertex, rarely over 12).
+inline constexpr uint32_t kMaxRowNeighbours = 16;
+struct RowNeighbours {
+  std::vector<uint32_t> offsets;  // row_count + 1
+  std::vector<uint32_t> rows;
+};
+// `connectivity` must satisfy build_vertex_prediction's checks (indices in range).
+RowNeighbours build_row_neighbours(const DecodedConnectivity& connectivity);
+
+// The weight of each neighbour entry (parallel to RowNeighbours::rows): inverse edge length on the
+// frame-averaged shape of the segment whose unsmoothed coefficients (V x K) and basis (K x 3F)
+// these are, lengths floored at `step` (> 0).
+std::vector<float> neighbour_weights(const RowNeighbours& neighbours, std::span<const float> coefficients,
+                                     std::span<const float> basis, uint32_t basis_count, uint32_t frame_count,
+                                     float step);
+
+// For every value, the weighted mean of its neighbours' values minus the value (0 for a row
+// without neighbours): `out` gets V x K floats.
+void neighbour_differences(const RowNeighbours& neighbours, std::span<const float> weights, uint32_t basis_count,
+                           std::span<const float> coefficients, std::span<float> out);
+
+// Whether any strength is non-zero (otherwise the smoothing is the identity and is skipped).
+bool smoothing_active(std::span<const uint8_t> strengths);
+
+// Applies the smoothing in place to the columns [first, first + columns) (default: all) of the
+// V x K `coefficients`, `differences` their neighbour_differences (V x K). `strengths` is
+// K x kSmoothingClasses (k-major, each at most kMaxSmoothingStrength); `classes` V x columns bytes, class 1 where the byte is not 0
+// (the decoder passes a coder stream's context magnitudes, the encoder its 0/1 classes).
+void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> classes,
+                     std::span<const uint8_t> strengths, uint32_t basis_count, std::span<float> coefficients,
+                     uint32_t first = 0, uint32_t columns = ~0u);
+
+// smooth_segment's differences, kept per thread between segments as the decoder's stream arrays
+// are (faulting fresh pages in was a third of the smoothing's cost), unless above 32 MiB.
+std::vector<float>& smoothing_scratch();
+inline constexpr size_t kKeptSmoothingFloats = (size_t(32) << 20) / sizeof(float);
+
+// The whole smoothing of a decoded segment (its coefficients unsmoothed, `step` its coefficient
+// step): weights, differences, then `apply(differences)` (apply_smoothing calls: the class bytes
+// may come in blocks). Nothing when no strength is set. Throws std::bad_alloc when out of memory.
+template <class Apply>
+void smooth_segment_with(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
+                    std::span<const uint8_t> strengths, Apply&& apply) {
+  const uint32_t K = segment.basis_count;
+  if (K == 0 || !smoothing_active(strengths)) return;
+  const std::vector<float> weights =
+      neighbour_weights(neighbours, segment.coefficients, segment.basis, K, segment.frame_count, step);
+  std::vector<float>& differences = smoothing_scratch();
+  struct GiveBackLarge {
+    std::vector<float>& kept;
+    ~GiveBackLarge() {
+      if (kept.capacity() > kKeptSmoothingFloats) std::vector<float>().swap(kept);
+    }
+  } give_back{differences};
+  differences.resize(segment.coefficients.size());
+  neighbour_differences(neighbours, weights, K, segment.coefficients, differences);
+  apply(std::span<const float>(differences));
+}
+// smooth_segment_with for the classes of every value at once (V x K).
+void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
+                    std::span<const uint8_t> classes, std::span<const uint8_t> strengths);
+
+}  // namespace coddyac::geometry
