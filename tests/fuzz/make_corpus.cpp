@@ -9,6 +9,7 @@
 #include <coddyac/cooker/gltf_import.h>
 
 #include "fuzz_support.h"
+#include "geometry/geometry_format.h"
 #include "gltf/gltf_writer.h"
 #include "seed_meshes.h"
 
@@ -146,6 +147,15 @@ void geometry_seeds() {
     return;
   }
   write_seed("geometry", "k6_f16_row_fit", encoded->bytes);
+  // The smoothing's decoding path (geometry version 9): the same segment with the smoothing flag
+  // and strengths (1/2 and 1/4 by class) put in front of its streams, where the encoder left them out (a
+  // mesh this small does not pay for them).
+  std::vector<uint8_t> smoothed = encoded->bytes;
+  if (!(smoothed[7] & geometry::kSmoothedFlag)) {
+    smoothed[7] |= geometry::kSmoothedFlag;
+    smoothed.insert(smoothed.begin() + std::ptrdiff_t(geometry::smoothing_offset(6, smoothed[5])), 2 * 6, uint8_t(0x48));
+  }
+  write_seed("geometry", "k6_f16_smoothed", smoothed);
 }
 
 // glTF seeds, self-contained (GLB, or .gltf with data URIs) since the fuzzer writes one file.

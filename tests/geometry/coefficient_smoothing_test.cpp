@@ -77,14 +77,24 @@ TEST(CoefficientSmoothing, DifferencesAndSmoothingFollowTheirDefinition) {
   // Row 1's are 0, 2, 3.
   EXPECT_FLOAT_EQ(d[2], (1.0f - 1.0f + 2.0f) / 3.0f - 3.0f);
   std::vector<float> smoothed = coefficients;
-  const std::vector<uint8_t> classes = {0, 1, 1, 0, 0, 0, 1, 1};
-  const std::vector<uint8_t> strengths = {8, 4, 0, 15};  // k 0: 1/2, 1/4; k 1: 0, 15/16
-  geometry::apply_smoothing(d, classes, strengths, K, smoothed);
+  // Classes: row 0 k 0 small residual, small value (0); row 0 k 1 residual, value -3 (1 + 2);
+  // row 1 k 0 residual, value 2 (1); row 1 k 1 small residual, value 3 (0 + 2).
+  const std::vector<uint8_t> residuals = {0, 1, 1, 0, 0, 0, 1, 1};
+  const std::vector<int32_t> values = {0, -3, 2, 3, 0, 0, 0, 0};
+  EXPECT_EQ(geometry::smoothing_class(0, 0), 0);
+  EXPECT_EQ(geometry::smoothing_class(7, -2), 1);
+  EXPECT_EQ(geometry::smoothing_class(0, 3), 2);
+  EXPECT_EQ(geometry::smoothing_class(1, -3), 3);
+  // k 0: 1/2, 1/4, 1/8, 0; k 1: 0, 0, 3/16, 15/16.
+  const std::vector<uint8_t> strengths = {8, 4, 2, 0, 0, 0, 3, 15};
+  geometry::apply_smoothing(d, residuals, values, strengths, K, smoothed);
   EXPECT_FLOAT_EQ(smoothed[0], coefficients[0] + 0.5f * d[0]);
   EXPECT_FLOAT_EQ(smoothed[1], coefficients[1] + (15.0f / 16.0f) * d[1]);
   EXPECT_FLOAT_EQ(smoothed[2], coefficients[2] + 0.25f * d[2]);
-  EXPECT_EQ(smoothed[3], coefficients[3]);  // k 1, class 0: strength 0
-  EXPECT_FALSE(geometry::smoothing_active(std::vector<uint8_t>(4, 0)));
+  EXPECT_FLOAT_EQ(smoothed[3], coefficients[3] + (3.0f / 16.0f) * d[3]);
+  EXPECT_FLOAT_EQ(smoothed[4], coefficients[4] + 0.5f * d[4]);
+  EXPECT_EQ(smoothed[5], coefficients[5]);  // k 1, class 0: strength 0
+  EXPECT_FALSE(geometry::smoothing_active(std::vector<uint8_t>(8, 0)));
   EXPECT_TRUE(geometry::smoothing_active(strengths));
 }
 
@@ -141,10 +151,13 @@ TEST(CoefficientSmoothing, ChosenStrengthsNeverRaiseAnErrorAndTheDecoderAppliesT
   const TrajectoryPca& pca = sheet.pca;
   QuantizedCoefficients& coefficients = sheet.coefficients;
   ASSERT_EQ(coefficients.classes.size(), size_t(pca.vertex_count) * K);
+  ASSERT_GT(coefficients.estimated_bits, 0.0);
+  // As if the coefficients had cost many more bits: the header always pays (smoothing_pays is
+  // tested below).
+  coefficients.estimated_bits = 1e9;
   const std::vector<double> unsmoothed = coefficient_error_terms(pca, coefficients, &sheet.targets);
   const std::vector<double> smoothed = choose_smoothing(pca, sheet.basis, coefficients, sheet.plan, &sheet.targets);
   ASSERT_TRUE(geometry::smoothing_active(coefficients.smoothing));
-  ASSERT_GT(coefficients.estimated_bits, 0.0);
   double before = 0.0, after = 0.0;
   for (uint32_t k = 0; k < K; ++k) {
     EXPECT_LE(smoothed[k], unsmoothed[k] * (1.0 + 1e-6)) << k;
@@ -167,18 +180,18 @@ TEST(CoefficientSmoothing, ChosenStrengthsNeverRaiseAnErrorAndTheDecoderAppliesT
   // The strengths are where the format says: zeroed there, the decoder smooths nothing.
   std::vector<uint8_t> zeroed = bytes;
   const size_t at = geometry::smoothing_offset(K, bytes[5]);
-  std::fill(zeroed.begin() + at, zeroed.begin() + at + K, 0);
+  std::fill(zeroed.begin() + at, zeroed.begin() + at + 2 * K, 0);
   auto unsmoothed_decode = decode_geometry(zeroed, sheet.plan);
   ASSERT_TRUE(unsmoothed_decode) << unsmoothed_decode.error().describe();
   EXPECT_EQ(unsmoothed_decode->coefficients, plain_values);
 }
 
 TEST(CoefficientSmoothing, TheSmoothingIsKeptOnlyWhereItPaysForItsHeader) {
-  // r / 8 of the coefficient bits against K bytes: with 10 % of the error removed, 10,000 bits
-  // pay for 15 bytes, not for 16; nothing removed never pays.
+  // r / 16 of the coefficient bits against the header bytes: with 10 % of the error removed,
+  // 10,000 bits pay for 7 bytes, not for 8; nothing removed never pays.
   using namespace cooker::geometry_detail;
-  EXPECT_TRUE(smoothing_pays(0.1, 1.0, 10000.0, 15));
-  EXPECT_FALSE(smoothing_pays(0.1, 1.0, 10000.0, 16));
+  EXPECT_TRUE(smoothing_pays(0.1, 1.0, 10000.0, 7));
+  EXPECT_FALSE(smoothing_pays(0.1, 1.0, 10000.0, 8));
   EXPECT_FALSE(smoothing_pays(0.0, 1.0, 1e9, 1));
   EXPECT_FALSE(smoothing_pays(0.0, 0.0, 1e9, 1));
   // The sheet's coefficients as if they had cost 8 bits: the same fit is dropped (no strengths,

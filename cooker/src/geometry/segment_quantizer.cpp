@@ -592,9 +592,9 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
     geometry::write_u32(&out[geometry::stream_sizes_offset(K, S) + 4 * size_t(s)], uint32_t(streams[s].size()));
   if (smoothed) {
     assert(coefficients.smoothing.size() == size_t(K) * geometry::kSmoothingClasses);
-    for (uint32_t k = 0; k < K; ++k)
-      out[geometry::smoothing_offset(K, S) + k] =
-          uint8_t(coefficients.smoothing[2 * size_t(k)] | (coefficients.smoothing[2 * size_t(k) + 1] << 4));
+    for (size_t i = 0; i < coefficients.smoothing.size(); i += 2)
+      out[geometry::smoothing_offset(K, S) + i / 2] =
+          uint8_t(coefficients.smoothing[i] | (coefficients.smoothing[i + 1] << 4));
   }
   for (const std::vector<uint8_t>& stream : streams) out.insert(out.end(), stream.begin(), stream.end());
   return out;
@@ -655,7 +655,8 @@ DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasi
                                    const QuantizedCoefficients& coefficients, const geometry::VertexPredictionPlan& plan) {
   DecodedSegment segment = unsmoothed_segment(pca, basis, coefficients);
   if (!coefficients.smoothing.empty())
-    geometry::smooth_segment(plan.neighbours, segment, coefficients.step, coefficients.classes, coefficients.smoothing);
+    geometry::smooth_segment(plan.neighbours, segment, coefficients.step, coefficients.classes, coefficients.values,
+                             coefficients.smoothing);
   return segment;
 }
 
@@ -678,7 +679,7 @@ std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBa
   for (uint32_t i = 0; i < V; ++i)
     for (uint32_t k = 0; k < K; ++k) {
       const size_t at = size_t(i) * K + k;
-      const size_t slot = size_t(k) * C + coefficients.classes[at];
+      const size_t slot = size_t(k) * C + geometry::smoothing_class(coefficients.classes[at], coefficients.values[at]);
       const double d = differences[at];
       dot[slot] += d * (wanted(i, k) - double(segment.coefficients[at]));
       norm[slot] += d * d;
@@ -693,7 +694,8 @@ std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBa
     coefficients.smoothing.clear();
     return unsmoothed;
   }
-  geometry::apply_smoothing(differences, coefficients.classes, coefficients.smoothing, K, segment.coefficients);
+  geometry::apply_smoothing(differences, coefficients.classes, coefficients.values, coefficients.smoothing, K,
+                            segment.coefficients);
   std::vector<double> terms(K, 0.0);
   for (uint32_t i = 0; i < V; ++i)
     for (uint32_t k = 0; k < K; ++k) {
@@ -707,7 +709,8 @@ std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBa
     after += terms[k];
   }
   after += other_error;
-  if (!smoothing_pays(before - after, before, coefficients.estimated_bits, K)) {
+  if (!smoothing_pays(before - after, before, coefficients.estimated_bits, geometry::header_bytes(K, 1, true) -
+                                                                           geometry::header_bytes(K, 1, false))) {
     coefficients.smoothing.clear();
     return unsmoothed;
   }

@@ -48,8 +48,9 @@ struct QuantizedCoefficients {
   std::vector<uint16_t> fit_scales;  // K: the row fit's scale per coefficient (row_fit.h)
   uint8_t fit_streams = 0;  // bit s: stream s refines its predictions by the row fit (geometry_format.h)
   geometry::StreamLayout layout;  // the independent coder streams' coefficient blocks (geometry_format.h)
-  // V x K: each value's smoothing class (1 where its residual's context magnitude is not 0,
-  // coefficient_smoothing.h); empty when the values were rounded without coding (lambda 0).
+  // V x K: 1 where the value's residual's context magnitude is not 0, else 0 (with the value, its
+  // smoothing_class, coefficient_smoothing.h); empty when the values were rounded without coding
+  // (lambda 0).
   std::vector<uint8_t> classes;
   // K x kSmoothingClasses strengths the decoder smooths with (choose_smoothing); empty: none.
   std::vector<uint8_t> smoothing;
@@ -127,7 +128,7 @@ DecodedSegment dequantized_segment(const TrajectoryPca& pca, const QuantizedBasi
 // Chooses the decoder's smoothing strengths (coefficient_smoothing.h) for these values: per
 // coefficient and class, the least-squares strength toward `targets` (as in quantize_coefficients;
 // nullptr: the PCA's projections), rounded to the format's sixteenths. Sets
-// coefficients.smoothing, unless there are no classes or the smoothing does not pay for its K
+// coefficients.smoothing, unless there are no classes or the smoothing does not pay for its 2K
 // header bytes (smoothing_pays, with `other_error` the segment's error besides the
 // coefficients'), and returns the coefficient error terms of the values as the decoder will
 // have them (as coefficient_error_terms).
@@ -139,11 +140,13 @@ std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBa
 // for coefficients coded in `coefficient_bits`. At the rates Coddyac works at, a file's size goes
 // as its KG error to the power -0.5 (measured on horse: +-10 % of the target moves the size by
 // -+5 %), so as the squared error to the power -0.25: removing a share r of the error is worth
-// about r / 4 of the bits once the rate control has grown the steps to the target. Half of that
-// is required: with r / 4, Fox, MorphStressTest and AnimatedMorphSphere (small meshes, small
-// gains) came out 0.1 to 0.7 % larger than without the smoothing; with r / 8 none is larger.
+// about r / 4 of the bits once the rate control has grown the steps to the target. A quarter of
+// that is required: small meshes with small gains came out larger with the smoothing than without
+// (with r / 4 Fox, MorphStressTest and AnimatedMorphSphere by 0.1 to 0.7 %; with r / 8, four
+// strengths per coefficient, MorphStressTest by 0.2 %); with r / 16 none does, and the shared
+// sequences, where it removes 9 to 26 % of the coefficient error, keep it with a wide margin.
 inline bool smoothing_pays(double removed, double error, double coefficient_bits, size_t header_bytes) {
-  return error > 0.0 && 0.125 * (removed / error) * coefficient_bits > 8.0 * double(header_bytes);
+  return error > 0.0 && (removed / error) * coefficient_bits > 16.0 * 8.0 * double(header_bytes);
 }
 
 // Sum over rows of the dequantized coefficient squared, per k.

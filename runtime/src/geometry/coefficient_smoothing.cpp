@@ -110,13 +110,13 @@ bool smoothing_active(std::span<const uint8_t> strengths) {
   return std::any_of(strengths.begin(), strengths.end(), [](uint8_t s) { return s != 0; });
 }
 
-void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> classes,
-                     std::span<const uint8_t> strengths, uint32_t basis_count, std::span<float> coefficients,
-                     uint32_t first, uint32_t columns) {
+void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> residuals,
+                     std::span<const int32_t> values, std::span<const uint8_t> strengths, uint32_t basis_count,
+                     std::span<float> coefficients, uint32_t first, uint32_t columns) {
   const uint32_t K = basis_count;
   if (columns == ~0u) columns = K - first;
   if (K == 0 || columns == 0) return;
-  // Strength by (column, class byte != 0).
+  // Strength by (column, class).
   std::vector<float> a(size_t(columns) * kSmoothingClasses);
   for (uint32_t i = 0; i < columns; ++i)
     for (int c = 0; c < kSmoothingClasses; ++c)
@@ -125,15 +125,17 @@ void apply_smoothing(std::span<const float> differences, std::span<const uint8_t
   for (size_t v = 0; v < rows; ++v) {
     float* c = coefficients.data() + v * K + first;
     const float* d = differences.data() + v * K + first;
-    const uint8_t* cls = classes.data() + v * columns;
-    for (uint32_t i = 0; i < columns; ++i) c[i] += a[size_t(i) * kSmoothingClasses + (cls[i] != 0)] * d[i];
+    const uint8_t* r = residuals.data() + v * columns;
+    const int32_t* q = values.data() + v * columns;
+    for (uint32_t i = 0; i < columns; ++i) c[i] += a[size_t(i) * kSmoothingClasses + smoothing_class(r[i], q[i])] * d[i];
   }
 }
 
 void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
-                    std::span<const uint8_t> classes, std::span<const uint8_t> strengths) {
+                    std::span<const uint8_t> residuals, std::span<const int32_t> values,
+                    std::span<const uint8_t> strengths) {
   smooth_segment_with(neighbours, segment, step, strengths, [&](std::span<const float> differences) {
-    apply_smoothing(differences, classes, strengths, segment.basis_count, segment.coefficients);
+    apply_smoothing(differences, residuals, values, strengths, segment.basis_count, segment.coefficients);
   });
 }
 

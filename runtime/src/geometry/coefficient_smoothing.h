@@ -6,16 +6,17 @@
 // (also those coded after it), so the decoder moves each value toward the weighted mean of its
 // mesh neighbours:
 //   c'_vk = c_vk + a_{k, class} (sum_u w_vu c_uk / sum_u w_vu - c_vk)
-// with class 0 where the value's residual was small (its context magnitude, residual_coding.h,
-// is 0: the value is mostly its prediction) and 1 elsewhere. The encoder fits each a by least
+// with the class by whether the value's residual was small (its context magnitude,
+// residual_coding.h, is 0: the value is mostly its prediction) and whether the value itself is
+// large (|q| > kLargeValue steps: the field is busy there), smoothing_class. The encoder fits each a by least
 // squares against the values it wanted and sends it in sixteenths, 0 to 15 (four bits,
 // geometry_format.h). Neighbour weights w_vu = 1 / max(|s_u - s_v|, step): inverse edge lengths
 // on the segment's frame-averaged shape s, computed from the unsmoothed coefficients (a uniform
 // mean smooths across irregular triangles by their vertex spacing instead of their size;
 // measured on horse, inverse lengths remove a quarter more of the error).
 //
-// Measured at KG 0.2 %: it removes a quarter of horse's coefficient error (files 5.8 % smaller
-// once the rate control has grown the steps), 7 % of chicken's (its files 0.7 % smaller); the
+// Measured at KG 0.2 %: it removes a quarter of horse's coefficient error (files 6 % smaller
+// once the rate control has grown the steps), 9 % of chicken's (its files 0.9 % smaller); the
 // encoder keeps it per segment only where it pays for its header (docs/design.md).
 //
 // Every operation is a float operation in a fixed order (no reassociation, no contraction:
@@ -31,7 +32,16 @@
 
 namespace coddyac::geometry {
 
-inline constexpr int kSmoothingClasses = 2;
+inline constexpr int kSmoothingClasses = 4;
+// Measured, least-squares strengths at KG 0.2 %: the value-size split removes 26.3 % instead of
+// 25.6 % of horse's coefficient error, 9.3 % instead of 7.1 % of chicken's, 14.5 % instead of
+// 12.0 % of cow's (|q| > 1 or > 4 did about as well; four value sizes, 8 classes, another 0.5 to
+// 1.5 % for twice the header).
+inline constexpr int32_t kLargeValue = 2;
+// 0: small residual, small value; 1: residual not small; + 2 for a large value.
+inline int smoothing_class(uint8_t residual_magnitude, int32_t value) {
+  return int(residual_magnitude != 0) + 2 * int(uint32_t(value + kLargeValue) > uint32_t(2 * kLargeValue));
+}
 // Strengths are a = s / 16, s in 0 .. 15: least-squares strengths on horse lie in 0 to 0.85
 // (sharpening, a < 0, is not offered), and a sixteenth's rounding loses under 3 % of a
 // strength's gain.
@@ -68,11 +78,13 @@ bool smoothing_active(std::span<const uint8_t> strengths);
 
 // Applies the smoothing in place to the columns [first, first + columns) (default: all) of the
 // V x K `coefficients`, `differences` their neighbour_differences (V x K). `strengths` is
-// K x kSmoothingClasses (k-major, each at most kMaxSmoothingStrength); `classes` V x columns bytes, class 1 where the byte is not 0
-// (the decoder passes a coder stream's context magnitudes, the encoder its 0/1 classes).
-void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> classes,
-                     std::span<const uint8_t> strengths, uint32_t basis_count, std::span<float> coefficients,
-                     uint32_t first = 0, uint32_t columns = ~0u);
+// K x kSmoothingClasses (k-major, each at most kMaxSmoothingStrength). The values' classes
+// (smoothing_class) come from `residuals`, V x columns bytes, 0 where the residual was small (the
+// decoder passes a coder stream's context magnitudes, the encoder its 0/1 classes), and
+// `values`, the quantized values, V x columns.
+void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> residuals,
+                     std::span<const int32_t> values, std::span<const uint8_t> strengths, uint32_t basis_count,
+                     std::span<float> coefficients, uint32_t first = 0, uint32_t columns = ~0u);
 
 // smooth_segment's differences, kept per thread between segments as the decoder's stream arrays
 // are (faulting fresh pages in was a third of the smoothing's cost), unless above 32 MiB.
@@ -100,8 +112,10 @@ void smooth_segment_with(const RowNeighbours& neighbours, DecodedSegment& segmen
   neighbour_differences(neighbours, weights, K, segment.coefficients, differences);
   apply(std::span<const float>(differences));
 }
-// smooth_segment_with for the classes of every value at once (V x K).
+// smooth_segment_with for every value at once (`residuals` and `values` V x K, as in
+// apply_smoothing).
 void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
-                    std::span<const uint8_t> classes, std::span<const uint8_t> strengths);
+                    std::span<const uint8_t> residuals, std::span<const int32_t> values,
+                    std::span<const uint8_t> strengths);
 
 }  // namespace coddyac::geometry

@@ -532,16 +532,17 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   if (info->smoothed) {
     try {
       std::vector<uint8_t> strengths(size_t(K) * geometry::kSmoothingClasses);
-      for (uint32_t k = 0; k < K; ++k) {
-        const uint8_t packed = bytes[geometry::smoothing_offset(K, S) + k];
-        strengths[2 * size_t(k)] = packed & 15;
-        strengths[2 * size_t(k) + 1] = packed >> 4;
+      for (size_t i = 0; i < strengths.size(); i += 2) {
+        const uint8_t packed = bytes[geometry::smoothing_offset(K, S) + i / 2];
+        strengths[i] = packed & 15;
+        strengths[i + 1] = packed >> 4;
       }
       // Each stream's block, classed by its residuals' context magnitudes.
       geometry::smooth_segment_with(plan.neighbours, segment, coefficient_step, strengths,
                                [&](std::span<const float> differences) {
                                  for (uint32_t s = 0; s < S; ++s)
-                                   geometry::apply_smoothing(differences, decoder.streams[s].magnitudes, strengths, K,
+                                   geometry::apply_smoothing(differences, decoder.streams[s].magnitudes,
+                                                             decoder.streams[s].values, strengths, K,
                                                              segment.coefficients, layout.first[s],
                                                              decoder.streams[s].columns);
                                });

@@ -21,9 +21,10 @@
 //                                 increasing, within (0, K))
 //  28 + 7K + 4(S - 1): (S - 1) x u32: the byte sizes of streams 0 .. S-2 (the last one takes the
 //                                 rest)
-//  28 + 7K + 8(S - 1): (version 9, smoothing flag set) K x u8 smoothing strengths: coefficient
-//                                 k's for values with a small residual in bits 0-3, for the others
-//                                 in bits 4-7, in sixteenths (coefficient_smoothing.h)
+//  28 + 7K + 8(S - 1): (version 9, smoothing flag set) K x 2 u8: coefficient k's smoothing
+//                                 strengths in sixteenths, one per class (coefficient_smoothing.h
+//                                 smoothing_class), class 2c in bits 0-3 and 2c + 1 in bits 4-7 of
+//                                 byte c
 //  header_bytes(K, S, version, smoothed): S independent range coded streams. Stream s holds
 //     (version 8) the segment's period P in period_bits(F) direct bits: 0 none, else 1 .. F - 1
 //        frames (the motion repeats: a looping cycle; the same P in every stream);
@@ -78,7 +79,7 @@ inline constexpr size_t smoothing_offset(uint32_t basis_count, uint32_t streams)
 }
 inline constexpr uint8_t kSmoothedFlag = 1;  // header byte 7, version 9 on
 inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams, bool smoothed = false) {
-  return smoothing_offset(basis_count, streams) + (smoothed ? size_t(basis_count) : 0);
+  return smoothing_offset(basis_count, streams) + (smoothed ? 2 * size_t(basis_count) : 0);
 }
 inline constexpr size_t fit_scales_offset(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
 inline constexpr size_t stream_blocks_offset(uint32_t basis_count) { return kFixedHeaderBytes + 7 * size_t(basis_count); }
