@@ -131,59 +131,65 @@ struct QuantizedSheet {
   Eigen::MatrixXd targets;
   cooker::geometry_detail::QuantizedCoefficients coefficients;
 
-  explicit QuantizedSheet(uint32_t K, double lambda = cooker::geometry_detail::kCoefficientLambda) {
+  explicit QuantizedSheet(uint32_t K, double lambda = cooker::geometry_detail::kCoefficientLambda,
+                          uint32_t streams = 1) {
     using namespace cooker::geometry_detail;
     pca = compute_trajectory_pca({mesh.vertex_count, frames, positions}, K, 1);
     plan = *geometry::build_vertex_prediction(connectivity);
     basis = *quantize_basis(pca, K, 1.0 / 4000);
     refit_to_quantized_basis(pca, basis, &targets);
-    coefficients = *quantize_coefficients(pca, K, 1.0 / 400, plan, lambda, 0, &targets);
+    coefficients = *quantize_coefficients(pca, K, 1.0 / 400, plan, lambda, streams, &targets);
   }
 };
 
 TEST(CoefficientSmoothing, ChosenStrengthsNeverRaiseAnErrorAndTheDecoderAppliesThem) {
   // Least-squares strengths, rounded: per coefficient the smoothed error is at most the unsmoothed
   // one, smaller in total on a smooth sheet quantized coarsely; the decoder's coefficients are
-  // exactly the encoder's model of them, and they differ from the unsmoothed values.
+  // exactly the encoder's model of them (one coder stream or three: the decoder smooths each
+  // stream's block from its own integers), and they differ from the unsmoothed values.
   using namespace cooker::geometry_detail;
   const uint32_t K = 10;
-  QuantizedSheet sheet(K);
-  const TrajectoryPca& pca = sheet.pca;
-  QuantizedCoefficients& coefficients = sheet.coefficients;
-  ASSERT_EQ(coefficients.classes.size(), size_t(pca.vertex_count) * K);
-  ASSERT_GT(coefficients.estimated_bits, 0.0);
-  // As if the coefficients had cost many more bits: the header always pays (smoothing_pays is
-  // tested below).
-  coefficients.estimated_bits = 1e9;
-  const std::vector<double> unsmoothed = coefficient_error_terms(pca, coefficients, &sheet.targets);
-  const std::vector<double> smoothed = choose_smoothing(pca, sheet.basis, coefficients, sheet.plan, &sheet.targets);
-  ASSERT_TRUE(geometry::smoothing_active(coefficients.smoothing));
-  double before = 0.0, after = 0.0;
-  for (uint32_t k = 0; k < K; ++k) {
-    EXPECT_LE(smoothed[k], unsmoothed[k] * (1.0 + 1e-6)) << k;
-    before += unsmoothed[k];
-    after += smoothed[k];
+  for (uint32_t streams : {1u, 3u}) {
+    SCOPED_TRACE(streams);
+    QuantizedSheet sheet(K, kCoefficientLambda, streams);
+    const TrajectoryPca& pca = sheet.pca;
+    QuantizedCoefficients& coefficients = sheet.coefficients;
+    ASSERT_EQ(coefficients.classes.size(), size_t(pca.vertex_count) * K);
+    ASSERT_GT(coefficients.estimated_bits, 0.0);
+    // As if the coefficients had cost many more bits: the header always pays (smoothing_pays is
+    // tested below).
+    coefficients.estimated_bits = 1e9;
+    const std::vector<double> unsmoothed = coefficient_error_terms(pca, coefficients, &sheet.targets);
+    const std::vector<double> smoothed = choose_smoothing(pca, sheet.basis, coefficients, sheet.plan, &sheet.targets);
+    ASSERT_TRUE(geometry::smoothing_active(coefficients.smoothing));
+    double before = 0.0, after = 0.0;
+    for (uint32_t k = 0; k < K; ++k) {
+      EXPECT_LE(smoothed[k], unsmoothed[k] * (1.0 + 1e-6)) << k;
+      before += unsmoothed[k];
+      after += smoothed[k];
+    }
+    EXPECT_LT(after, 0.95 * before);
+
+    const std::vector<uint8_t> bytes = write_segment(pca, sheet.basis, coefficients, sheet.plan);
+    EXPECT_EQ(bytes[5], streams);
+    EXPECT_EQ(bytes[7], geometry::kSmoothedFlag);
+    auto decoded = decode_geometry(bytes, sheet.plan);
+    ASSERT_TRUE(decoded) << decoded.error().describe();
+    const DecodedSegment model = dequantized_segment(pca, sheet.basis, coefficients, sheet.plan);
+    EXPECT_EQ(decoded->coefficients, model.coefficients);
+    QuantizedCoefficients plain = coefficients;
+    plain.smoothing.clear();
+    const std::vector<float> plain_values = dequantized_segment(pca, sheet.basis, plain, sheet.plan).coefficients;
+    EXPECT_NE(plain_values, model.coefficients);
+
+    // The strengths are where the format says: zeroed there, the decoder smooths nothing.
+    std::vector<uint8_t> zeroed = bytes;
+    const size_t at = geometry::smoothing_offset(K, bytes[5]);
+    std::fill(zeroed.begin() + at, zeroed.begin() + at + 2 * K, 0);
+    auto unsmoothed_decode = decode_geometry(zeroed, sheet.plan);
+    ASSERT_TRUE(unsmoothed_decode) << unsmoothed_decode.error().describe();
+    EXPECT_EQ(unsmoothed_decode->coefficients, plain_values);
   }
-  EXPECT_LT(after, 0.95 * before);
-
-  const std::vector<uint8_t> bytes = write_segment(pca, sheet.basis, coefficients, sheet.plan);
-  EXPECT_EQ(bytes[7], geometry::kSmoothedFlag);
-  auto decoded = decode_geometry(bytes, sheet.plan);
-  ASSERT_TRUE(decoded) << decoded.error().describe();
-  const DecodedSegment model = dequantized_segment(pca, sheet.basis, coefficients, sheet.plan);
-  EXPECT_EQ(decoded->coefficients, model.coefficients);
-  QuantizedCoefficients plain = coefficients;
-  plain.smoothing.clear();
-  const std::vector<float> plain_values = dequantized_segment(pca, sheet.basis, plain, sheet.plan).coefficients;
-  EXPECT_NE(plain_values, model.coefficients);
-
-  // The strengths are where the format says: zeroed there, the decoder smooths nothing.
-  std::vector<uint8_t> zeroed = bytes;
-  const size_t at = geometry::smoothing_offset(K, bytes[5]);
-  std::fill(zeroed.begin() + at, zeroed.begin() + at + 2 * K, 0);
-  auto unsmoothed_decode = decode_geometry(zeroed, sheet.plan);
-  ASSERT_TRUE(unsmoothed_decode) << unsmoothed_decode.error().describe();
-  EXPECT_EQ(unsmoothed_decode->coefficients, plain_values);
 }
 
 TEST(CoefficientSmoothing, TheSmoothingIsKeptOnlyWhereItPaysForItsHeader) {

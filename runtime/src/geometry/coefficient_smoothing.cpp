@@ -131,17 +131,48 @@ void apply_smoothing(std::span<const float> differences, std::span<const uint8_t
   }
 }
 
+void smooth_block(const RowNeighbours& neighbours, std::span<const float> weights, std::span<const int32_t> values,
+                  std::span<const uint8_t> residuals, float step, std::span<const uint8_t> strengths,
+                  uint32_t basis_count, uint32_t first, uint32_t columns, std::span<float> coefficients) {
+  const uint32_t K = basis_count, rows = uint32_t(neighbours.offsets.size() - 1);
+  if (columns == 0) return;
+  std::vector<float> a(size_t(columns) * kSmoothingClasses), sum(columns);
+  for (uint32_t i = 0; i < columns; ++i)
+    for (int c = 0; c < kSmoothingClasses; ++c)
+      a[size_t(i) * kSmoothingClasses + c] = float(strengths[size_t(first + i) * kSmoothingClasses + c]) * kSmoothingUnit;
+  for (uint32_t v = 0; v < rows; ++v) {
+    // As neighbour_differences, with each value dequantized where it is read.
+    std::fill(sum.begin(), sum.end(), 0.0f);
+    float total = 0.0f;
+    for (uint32_t n = neighbours.offsets[v]; n < neighbours.offsets[size_t(v) + 1]; ++n) {
+      const float w = weights[n];
+      const int32_t* q = values.data() + size_t(neighbours.rows[n]) * columns;
+      for (uint32_t i = 0; i < columns; ++i) sum[i] += w * (float(q[i]) * step);
+    }
+    for (uint32_t n = neighbours.offsets[v]; n < neighbours.offsets[size_t(v) + 1]; ++n) total += weights[n];
+    const int32_t* own = values.data() + size_t(v) * columns;
+    const uint8_t* r = residuals.data() + size_t(v) * columns;
+    float* out = coefficients.data() + size_t(v) * K + first;
+    if (total > 0.0f) {
+      const float inverse = 1.0f / total;
+      for (uint32_t i = 0; i < columns; ++i) sum[i] = sum[i] * inverse - float(own[i]) * step;
+    }
+    // As apply_smoothing.
+    for (uint32_t i = 0; i < columns; ++i)
+      out[i] = float(own[i]) * step + a[size_t(i) * kSmoothingClasses + smoothing_class(r[i], own[i])] * sum[i];
+  }
+}
+
 void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
                     std::span<const uint8_t> residuals, std::span<const int32_t> values,
                     std::span<const uint8_t> strengths) {
-  smooth_segment_with(neighbours, segment, step, strengths, [&](std::span<const float> differences) {
-    apply_smoothing(differences, residuals, values, strengths, segment.basis_count, segment.coefficients);
-  });
-}
-
-std::vector<float>& smoothing_scratch() {
-  thread_local std::vector<float> scratch;
-  return scratch;
+  const uint32_t K = segment.basis_count;
+  if (K == 0 || !smoothing_active(strengths)) return;
+  const std::vector<float> weights =
+      neighbour_weights(neighbours, segment.coefficients, segment.basis, K, segment.frame_count, step);
+  std::vector<float> differences(segment.coefficients.size());
+  neighbour_differences(neighbours, weights, K, segment.coefficients, differences);
+  apply_smoothing(differences, residuals, values, strengths, K, segment.coefficients);
 }
 
 }  // namespace coddyac::geometry

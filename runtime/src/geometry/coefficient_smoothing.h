@@ -86,34 +86,19 @@ void apply_smoothing(std::span<const float> differences, std::span<const uint8_t
                      std::span<const int32_t> values, std::span<const uint8_t> strengths, uint32_t basis_count,
                      std::span<float> coefficients, uint32_t first = 0, uint32_t columns = ~0u);
 
-// smooth_segment's differences, kept per thread between segments as the decoder's stream arrays
-// are (faulting fresh pages in was a third of the smoothing's cost), unless above 32 MiB.
-std::vector<float>& smoothing_scratch();
-inline constexpr size_t kKeptSmoothingFloats = (size_t(32) << 20) / sizeof(float);
+// The smoothing of one block of columns [first, first + columns) of a decoded segment, straight
+// from the block's quantized values (V x columns, each standing for float(q) * step, as the
+// unsmoothed coefficients are) and residual magnitudes: writes the smoothed values into the
+// V x K `coefficients`. The same floats, in the same order, as neighbour_differences and
+// apply_smoothing on the dequantized values (the encoder's path), without a V x K array of
+// differences: the decoder needs no memory beyond the weights.
+void smooth_block(const RowNeighbours& neighbours, std::span<const float> weights, std::span<const int32_t> values,
+                  std::span<const uint8_t> residuals, float step, std::span<const uint8_t> strengths,
+                  uint32_t basis_count, uint32_t first, uint32_t columns, std::span<float> coefficients);
 
-// The whole smoothing of a decoded segment (its coefficients unsmoothed, `step` its coefficient
-// step): weights, differences, then `apply(differences)` (apply_smoothing calls: the class bytes
-// may come in blocks). Nothing when no strength is set. Throws std::bad_alloc when out of memory.
-template <class Apply>
-void smooth_segment_with(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
-                    std::span<const uint8_t> strengths, Apply&& apply) {
-  const uint32_t K = segment.basis_count;
-  if (K == 0 || !smoothing_active(strengths)) return;
-  const std::vector<float> weights =
-      neighbour_weights(neighbours, segment.coefficients, segment.basis, K, segment.frame_count, step);
-  std::vector<float>& differences = smoothing_scratch();
-  struct GiveBackLarge {
-    std::vector<float>& kept;
-    ~GiveBackLarge() {
-      if (kept.capacity() > kKeptSmoothingFloats) std::vector<float>().swap(kept);
-    }
-  } give_back{differences};
-  differences.resize(segment.coefficients.size());
-  neighbour_differences(neighbours, weights, K, segment.coefficients, differences);
-  apply(std::span<const float>(differences));
-}
-// smooth_segment_with for every value at once (`residuals` and `values` V x K, as in
-// apply_smoothing).
+// The whole smoothing of a segment on the encoder's side, from its unsmoothed coefficients (`step`
+// their coefficient step, `residuals` and `values` V x K as in apply_smoothing): weights,
+// differences, apply. Nothing when no strength is set. Throws std::bad_alloc when out of memory.
 void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
                     std::span<const uint8_t> residuals, std::span<const int32_t> values,
                     std::span<const uint8_t> strengths);

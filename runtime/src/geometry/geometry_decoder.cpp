@@ -537,15 +537,16 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
         strengths[i] = packed & 15;
         strengths[i + 1] = packed >> 4;
       }
-      // Each stream's block, classed by its residuals' context magnitudes.
-      geometry::smooth_segment_with(plan.neighbours, segment, coefficient_step, strengths,
-                               [&](std::span<const float> differences) {
-                                 for (uint32_t s = 0; s < S; ++s)
-                                   geometry::apply_smoothing(differences, decoder.streams[s].magnitudes,
-                                                             decoder.streams[s].values, strengths, K,
-                                                             segment.coefficients, layout.first[s],
-                                                             decoder.streams[s].columns);
-                               });
+      // Each stream's block from its own integers and residual magnitudes (the coefficients
+      // written above are the unsmoothed values the weights come from).
+      if (!geometry::smoothing_active(strengths)) return segment;
+      const std::vector<float> weights = geometry::neighbour_weights(plan.neighbours, segment.coefficients, segment.basis,
+                                                                     K, F, coefficient_step);
+      for (uint32_t s = 0; s < S; ++s) {
+        const CoefficientStream& stream = decoder.streams[s];
+        geometry::smooth_block(plan.neighbours, weights, stream.values, stream.magnitudes, coefficient_step, strengths, K,
+                               layout.first[s], stream.columns, segment.coefficients);
+      }
     } catch (const std::bad_alloc&) {
       return make_error(ErrorCode::out_of_memory, "geometry: cannot allocate the smoothing's arrays");
     }

@@ -24,7 +24,8 @@ struct GeometryLimits {
 };
 
 // Decodes one segment's geometry; `connectivity` is the asset's decoded connectivity (the
-// coefficients are predicted along its traversal). Rows of the result are in input vertex order.
+// coefficients are predicted along its traversal, and smoothed over its mesh where the segment
+// says so). Rows of the result are in input vertex order.
 // Safe for untrusted input: counts are checked against the bytes and limits before allocating.
 // Thread-safe (no shared state); with limits.threads > 1 it starts worker threads and joins them
 // before returning. Memory: besides the result, each calling thread keeps its working arrays
