@@ -153,7 +153,7 @@ void geometry_seeds() {
   std::vector<uint8_t> smoothed = encoded->bytes;
   if (!(smoothed[7] & geometry::kSmoothedFlag)) {
     smoothed[7] |= geometry::kSmoothedFlag;
-    smoothed.insert(smoothed.begin() + std::ptrdiff_t(geometry::smoothing_offset(6, smoothed[5])), 2 * 6, uint8_t(0x48));
+    smoothed.insert(smoothed.begin() + std::ptrdiff_t(geometry::smoothing_offset(6, smoothed[5])), geometry::smoothing_bytes(6), uint8_t(0x48));
   }
   write_seed("geometry", "k6_f16_smoothed", smoothed);
 }

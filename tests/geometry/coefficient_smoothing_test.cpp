@@ -185,7 +185,7 @@ TEST(CoefficientSmoothing, ChosenStrengthsNeverRaiseAnErrorAndTheDecoderAppliesT
     // The strengths are where the format says: zeroed there, the decoder smooths nothing.
     std::vector<uint8_t> zeroed = bytes;
     const size_t at = geometry::smoothing_offset(K, bytes[5]);
-    std::fill(zeroed.begin() + at, zeroed.begin() + at + 2 * K, 0);
+    std::fill(zeroed.begin() + at, zeroed.begin() + at + geometry::smoothing_bytes(K), 0);
     auto unsmoothed_decode = decode_geometry(zeroed, sheet.plan);
     ASSERT_TRUE(unsmoothed_decode) << unsmoothed_decode.error().describe();
     EXPECT_EQ(unsmoothed_decode->coefficients, plain_values);

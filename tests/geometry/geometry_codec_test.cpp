@@ -172,7 +172,7 @@ TEST(GeometryCodec, ClosedLoopCoefficientErrorStaysWithinOneStep) {
   ASSERT_EQ(encoded->bytes[4], geometry::kVersion);
   if (encoded->bytes[7] & geometry::kSmoothedFlag) {
     const size_t smoothing = geometry::smoothing_offset(10, encoded->bytes[5]);
-    std::fill(encoded->bytes.begin() + smoothing, encoded->bytes.begin() + smoothing + 2 * 10, 0);
+    std::fill(encoded->bytes.begin() + smoothing, encoded->bytes.begin() + smoothing + geometry::smoothing_bytes(10), 0);
   }
   auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
   ASSERT_TRUE(decoded);

@@ -125,19 +125,19 @@ TEST(GeometryHostileInput, AnySmoothingStrengthsDecodeToFiniteValues) {
   const size_t at = geometry::smoothing_offset(K, e.bytes[5]);
   if (!(e.bytes[7] & geometry::kSmoothedFlag)) {
     e.bytes[7] |= geometry::kSmoothedFlag;
-    e.bytes.insert(e.bytes.begin() + at, 2 * size_t(K), 0);
+    e.bytes.insert(e.bytes.begin() + at, geometry::smoothing_bytes(K), 0);
   }
   ASSERT_TRUE(decode_geometry(e.bytes, e.connectivity));
   std::mt19937 rng(3);
   for (int trial = 0; trial < 20; ++trial) {
     std::vector<uint8_t> bytes = e.bytes;
-    for (size_t i = 0; i < 2 * size_t(K); ++i) bytes[at + i] = trial == 0 ? 0xFF : uint8_t(rng());
+    for (size_t i = 0; i < geometry::smoothing_bytes(K); ++i) bytes[at + i] = trial == 0 ? 0xFF : uint8_t(rng());
     auto r = decode_geometry(bytes, e.connectivity);
     ASSERT_TRUE(r) << r.error().describe();
     expect_well_formed(*r, e.connectivity.input_vertex_count);
     for (float c : r->coefficients) ASSERT_TRUE(std::isfinite(c));
   }
-  auto cut = decode_geometry(std::span<const uint8_t>(e.bytes.data(), at + 2 * size_t(K) - 1), e.connectivity);
+  auto cut = decode_geometry(std::span<const uint8_t>(e.bytes.data(), at + geometry::smoothing_bytes(K) - 1), e.connectivity);
   ASSERT_FALSE(cut);
   EXPECT_EQ(cut.error().code, ErrorCode::truncated);
   // The smoothing byte's other bits are reserved.

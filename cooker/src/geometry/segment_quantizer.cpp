@@ -592,9 +592,7 @@ std::vector<uint8_t> write_segment(const TrajectoryPca& pca, const QuantizedBasi
     geometry::write_u32(&out[geometry::stream_sizes_offset(K, S) + 4 * size_t(s)], uint32_t(streams[s].size()));
   if (smoothed) {
     assert(coefficients.smoothing.size() == size_t(K) * geometry::kSmoothingClasses);
-    for (size_t i = 0; i < coefficients.smoothing.size(); i += 2)
-      out[geometry::smoothing_offset(K, S) + i / 2] =
-          uint8_t(coefficients.smoothing[i] | (coefficients.smoothing[i + 1] << 4));
+    geometry::pack_smoothing_strengths(coefficients.smoothing, &out[geometry::smoothing_offset(K, S)]);
   }
   for (const std::vector<uint8_t>& stream : streams) out.insert(out.end(), stream.begin(), stream.end());
   return out;
@@ -709,8 +707,7 @@ std::vector<double> choose_smoothing(const TrajectoryPca& pca, const QuantizedBa
     after += terms[k];
   }
   after += other_error;
-  if (!smoothing_pays(before - after, before, coefficients.estimated_bits, geometry::header_bytes(K, 1, true) -
-                                                                           geometry::header_bytes(K, 1, false))) {
+  if (!smoothing_pays(before - after, before, coefficients.estimated_bits, geometry::smoothing_bytes(K))) {
     coefficients.smoothing.clear();
     return unsmoothed;
   }

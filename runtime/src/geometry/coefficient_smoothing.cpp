@@ -85,25 +85,44 @@ std::vector<float> neighbour_weights(const RowNeighbours& neighbours, std::span<
   return weights;
 }
 
+namespace {
+
+// Row v's weighted mean of its neighbours' values minus its own, for `columns` values read by
+// load(row, i): into sum[0 .. columns). One definition for the encoder's floats and the decoder's
+// integers, so that both give the same floats in the same order.
+template <class Load>
+inline void weighted_difference(const RowNeighbours& neighbours, std::span<const float> weights, uint32_t v,
+                                uint32_t columns, Load load, float* sum) {
+  std::fill(sum, sum + columns, 0.0f);
+  float total = 0.0f;
+  for (uint32_t n = neighbours.offsets[v]; n < neighbours.offsets[size_t(v) + 1]; ++n) {
+    const float w = weights[n];
+    const uint32_t u = neighbours.rows[n];
+    for (uint32_t i = 0; i < columns; ++i) sum[i] += w * load(u, i);
+    total += w;
+  }
+  if (total > 0.0f) {
+    const float inverse = 1.0f / total;
+    for (uint32_t i = 0; i < columns; ++i) sum[i] = sum[i] * inverse - load(v, i);
+  }
+}
+
+// The strengths of columns [first, first + columns) as factors, by (column, class).
+std::vector<float> strength_factors(std::span<const uint8_t> strengths, uint32_t first, uint32_t columns) {
+  std::vector<float> a(size_t(columns) * kSmoothingClasses);
+  for (size_t i = 0; i < a.size(); ++i) a[i] = float(strengths[size_t(first) * kSmoothingClasses + i]) * kSmoothingUnit;
+  return a;
+}
+
+}  // namespace
+
 void neighbour_differences(const RowNeighbours& neighbours, std::span<const float> weights, uint32_t basis_count,
                            std::span<const float> coefficients, std::span<float> out) {
   const uint32_t K = basis_count, rows = uint32_t(neighbours.offsets.size() - 1);
-  for (uint32_t v = 0; v < rows; ++v) {
-    float* sum = out.data() + size_t(v) * K;
-    const float* own = coefficients.data() + size_t(v) * K;
-    std::fill(sum, sum + K, 0.0f);
-    float total = 0.0f;
-    for (uint32_t i = neighbours.offsets[v]; i < neighbours.offsets[size_t(v) + 1]; ++i) {
-      const float w = weights[i];
-      const float* c = coefficients.data() + size_t(neighbours.rows[i]) * K;
-      for (uint32_t k = 0; k < K; ++k) sum[k] += w * c[k];
-      total += w;
-    }
-    if (total > 0.0f) {
-      const float inverse = 1.0f / total;
-      for (uint32_t k = 0; k < K; ++k) sum[k] = sum[k] * inverse - own[k];
-    }
-  }
+  for (uint32_t v = 0; v < rows; ++v)
+    weighted_difference(neighbours, weights, v, K,
+                        [&](uint32_t row, uint32_t k) { return coefficients[size_t(row) * K + k]; },
+                        out.data() + size_t(v) * K);
 }
 
 bool smoothing_active(std::span<const uint8_t> strengths) {
@@ -112,23 +131,12 @@ bool smoothing_active(std::span<const uint8_t> strengths) {
 
 void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> residuals,
                      std::span<const int32_t> values, std::span<const uint8_t> strengths, uint32_t basis_count,
-                     std::span<float> coefficients, uint32_t first, uint32_t columns) {
+                     std::span<float> coefficients) {
   const uint32_t K = basis_count;
-  if (columns == ~0u) columns = K - first;
-  if (K == 0 || columns == 0) return;
-  // Strength by (column, class).
-  std::vector<float> a(size_t(columns) * kSmoothingClasses);
-  for (uint32_t i = 0; i < columns; ++i)
-    for (int c = 0; c < kSmoothingClasses; ++c)
-      a[size_t(i) * kSmoothingClasses + c] = float(strengths[size_t(first + i) * kSmoothingClasses + c]) * kSmoothingUnit;
-  const size_t rows = coefficients.size() / K;
-  for (size_t v = 0; v < rows; ++v) {
-    float* c = coefficients.data() + v * K + first;
-    const float* d = differences.data() + v * K + first;
-    const uint8_t* r = residuals.data() + v * columns;
-    const int32_t* q = values.data() + v * columns;
-    for (uint32_t i = 0; i < columns; ++i) c[i] += a[size_t(i) * kSmoothingClasses + smoothing_class(r[i], q[i])] * d[i];
-  }
+  if (K == 0) return;
+  const std::vector<float> a = strength_factors(strengths, 0, K);
+  for (size_t at = 0; at < coefficients.size(); ++at)
+    coefficients[at] += a[(at % K) * kSmoothingClasses + smoothing_class(residuals[at], values[at])] * differences[at];
 }
 
 void smooth_block(const RowNeighbours& neighbours, std::span<const float> weights, std::span<const int32_t> values,
@@ -136,30 +144,17 @@ void smooth_block(const RowNeighbours& neighbours, std::span<const float> weight
                   uint32_t basis_count, uint32_t first, uint32_t columns, std::span<float> coefficients) {
   const uint32_t K = basis_count, rows = uint32_t(neighbours.offsets.size() - 1);
   if (columns == 0) return;
-  std::vector<float> a(size_t(columns) * kSmoothingClasses), sum(columns);
-  for (uint32_t i = 0; i < columns; ++i)
-    for (int c = 0; c < kSmoothingClasses; ++c)
-      a[size_t(i) * kSmoothingClasses + c] = float(strengths[size_t(first + i) * kSmoothingClasses + c]) * kSmoothingUnit;
+  const std::vector<float> a = strength_factors(strengths, first, columns);
+  std::vector<float> difference(columns);
+  auto value = [&](uint32_t row, uint32_t i) { return float(values[size_t(row) * columns + i]) * step; };
   for (uint32_t v = 0; v < rows; ++v) {
-    // As neighbour_differences, with each value dequantized where it is read.
-    std::fill(sum.begin(), sum.end(), 0.0f);
-    float total = 0.0f;
-    for (uint32_t n = neighbours.offsets[v]; n < neighbours.offsets[size_t(v) + 1]; ++n) {
-      const float w = weights[n];
-      const int32_t* q = values.data() + size_t(neighbours.rows[n]) * columns;
-      for (uint32_t i = 0; i < columns; ++i) sum[i] += w * (float(q[i]) * step);
-    }
-    for (uint32_t n = neighbours.offsets[v]; n < neighbours.offsets[size_t(v) + 1]; ++n) total += weights[n];
+    weighted_difference(neighbours, weights, v, columns, value, difference.data());
     const int32_t* own = values.data() + size_t(v) * columns;
     const uint8_t* r = residuals.data() + size_t(v) * columns;
     float* out = coefficients.data() + size_t(v) * K + first;
-    if (total > 0.0f) {
-      const float inverse = 1.0f / total;
-      for (uint32_t i = 0; i < columns; ++i) sum[i] = sum[i] * inverse - float(own[i]) * step;
-    }
-    // As apply_smoothing.
+    // As apply_smoothing: the unsmoothed value plus its strength times its difference.
     for (uint32_t i = 0; i < columns; ++i)
-      out[i] = float(own[i]) * step + a[size_t(i) * kSmoothingClasses + smoothing_class(r[i], own[i])] * sum[i];
+      out[i] = value(v, i) + a[size_t(i) * kSmoothingClasses + smoothing_class(r[i], own[i])] * difference[i];
   }
 }
 
@@ -170,9 +165,7 @@ void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, fl
   if (K == 0 || !smoothing_active(strengths)) return;
   const std::vector<float> weights =
       neighbour_weights(neighbours, segment.coefficients, segment.basis, K, segment.frame_count, step);
-  std::vector<float> differences(segment.coefficients.size());
-  neighbour_differences(neighbours, weights, K, segment.coefficients, differences);
-  apply_smoothing(differences, residuals, values, strengths, K, segment.coefficients);
+  smooth_block(neighbours, weights, values, residuals, step, strengths, K, 0, K, segment.coefficients);
 }
 
 }  // namespace coddyac::geometry

@@ -76,29 +76,29 @@ void neighbour_differences(const RowNeighbours& neighbours, std::span<const floa
 // Whether any strength is non-zero (otherwise the smoothing is the identity and is skipped).
 bool smoothing_active(std::span<const uint8_t> strengths);
 
-// Applies the smoothing in place to the columns [first, first + columns) (default: all) of the
-// V x K `coefficients`, `differences` their neighbour_differences (V x K). `strengths` is
-// K x kSmoothingClasses (k-major, each at most kMaxSmoothingStrength). The values' classes
-// (smoothing_class) come from `residuals`, V x columns bytes, 0 where the residual was small (the
-// decoder passes a coder stream's context magnitudes, the encoder its 0/1 classes), and
-// `values`, the quantized values, V x columns.
+// Applies the smoothing in place to the V x K `coefficients`, `differences` their
+// neighbour_differences (V x K): the encoder's evaluation of strengths it is fitting. `strengths`
+// is K x kSmoothingClasses (k-major, each at most kMaxSmoothingStrength). The values' classes
+// (smoothing_class) come from `residuals`, V x K bytes, 0 where the residual was small (the
+// encoder's 0/1 classes, the decoder's context magnitudes), and `values`, the quantized values.
 void apply_smoothing(std::span<const float> differences, std::span<const uint8_t> residuals,
                      std::span<const int32_t> values, std::span<const uint8_t> strengths, uint32_t basis_count,
-                     std::span<float> coefficients, uint32_t first = 0, uint32_t columns = ~0u);
+                     std::span<float> coefficients);
 
 // The smoothing of one block of columns [first, first + columns) of a decoded segment, straight
 // from the block's quantized values (V x columns, each standing for float(q) * step, as the
 // unsmoothed coefficients are) and residual magnitudes: writes the smoothed values into the
 // V x K `coefficients`. The same floats, in the same order, as neighbour_differences and
-// apply_smoothing on the dequantized values (the encoder's path), without a V x K array of
-// differences: the decoder needs no memory beyond the weights.
+// apply_smoothing on the dequantized values, without a V x K array of differences: the decoder
+// needs no memory beyond the weights.
 void smooth_block(const RowNeighbours& neighbours, std::span<const float> weights, std::span<const int32_t> values,
                   std::span<const uint8_t> residuals, float step, std::span<const uint8_t> strengths,
                   uint32_t basis_count, uint32_t first, uint32_t columns, std::span<float> coefficients);
 
-// The whole smoothing of a segment on the encoder's side, from its unsmoothed coefficients (`step`
-// their coefficient step, `residuals` and `values` V x K as in apply_smoothing): weights,
-// differences, apply. Nothing when no strength is set. Throws std::bad_alloc when out of memory.
+// The whole smoothing of a segment, from its unsmoothed coefficients (`step` their coefficient
+// step, `residuals` and `values` V x K as in apply_smoothing): the weights, then smooth_block over
+// all columns, the decoder's own code (the encoder's model of the decoder). Nothing when no
+// strength is set. Throws std::bad_alloc when out of memory.
 void smooth_segment(const RowNeighbours& neighbours, DecodedSegment& segment, float step,
                     std::span<const uint8_t> residuals, std::span<const int32_t> values,
                     std::span<const uint8_t> strengths);

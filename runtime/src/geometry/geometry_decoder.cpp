@@ -532,14 +532,10 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
   if (info->smoothed) {
     try {
       std::vector<uint8_t> strengths(size_t(K) * geometry::kSmoothingClasses);
-      for (size_t i = 0; i < strengths.size(); i += 2) {
-        const uint8_t packed = bytes[geometry::smoothing_offset(K, S) + i / 2];
-        strengths[i] = packed & 15;
-        strengths[i + 1] = packed >> 4;
-      }
+      geometry::unpack_smoothing_strengths(&bytes[geometry::smoothing_offset(K, S)], strengths);
+      if (!geometry::smoothing_active(strengths)) return segment;
       // Each stream's block from its own integers and residual magnitudes (the coefficients
       // written above are the unsmoothed values the weights come from).
-      if (!geometry::smoothing_active(strengths)) return segment;
       const std::vector<float> weights = geometry::neighbour_weights(plan.neighbours, segment.coefficients, segment.basis,
                                                                      K, F, coefficient_step);
       for (uint32_t s = 0; s < S; ++s) {

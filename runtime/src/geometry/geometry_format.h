@@ -78,8 +78,20 @@ inline constexpr size_t smoothing_offset(uint32_t basis_count, uint32_t streams)
   return kFixedHeaderBytes + 7 * size_t(basis_count) + 8 * size_t(streams - 1);
 }
 inline constexpr uint8_t kSmoothedFlag = 1;  // header byte 7, version 9 on
+// The smoothing strengths' bytes: two four-bit strengths per byte, K x 4 of them.
+inline constexpr size_t smoothing_bytes(uint32_t basis_count) { return 2 * size_t(basis_count); }
 inline constexpr size_t header_bytes(uint32_t basis_count, uint32_t streams, bool smoothed = false) {
-  return smoothing_offset(basis_count, streams) + (smoothed ? 2 * size_t(basis_count) : 0);
+  return smoothing_offset(basis_count, streams) + (smoothed ? smoothing_bytes(basis_count) : 0);
+}
+// strengths[2 i] in the low four bits of byte i, strengths[2 i + 1] in the high four (each < 16).
+inline void pack_smoothing_strengths(std::span<const uint8_t> strengths, uint8_t* out) {
+  for (size_t i = 0; i + 1 < strengths.size(); i += 2) out[i / 2] = uint8_t(strengths[i] | (strengths[i + 1] << 4));
+}
+inline void unpack_smoothing_strengths(const uint8_t* in, std::span<uint8_t> strengths) {
+  for (size_t i = 0; i + 1 < strengths.size(); i += 2) {
+    strengths[i] = in[i / 2] & 15;
+    strengths[i + 1] = uint8_t(in[i / 2] >> 4);
+  }
 }
 inline constexpr size_t fit_scales_offset(uint32_t basis_count) { return kFixedHeaderBytes + 5 * size_t(basis_count); }
 inline constexpr size_t stream_blocks_offset(uint32_t basis_count) { return kFixedHeaderBytes + 7 * size_t(basis_count); }
