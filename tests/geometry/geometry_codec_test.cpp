@@ -162,31 +162,30 @@ CoefficientErrors coefficient_errors(const Fixture& fx, const Eigen::MatrixXd& e
 TEST(GeometryCodec, ClosedLoopCoefficientErrorStaysWithinOneStep) {
   // Prediction along the traversal uses the decoded values, so the error of every coefficient is
   // its own quantization error (one of its two nearest levels), wherever it is in the traversal:
-  // no drift from the start of the traversal to its end. (The values before the decoder's
-  // smoothing, a post-filter outside the loop: its strengths zeroed.)
+  // no drift from the start of the traversal to its end. The values as the quantizer leaves them
+  // for a basis (quantize_segment then refits the basis to them, and quantizes them again for the
+  // refitted basis), written without the decoder's smoothing, a post-filter outside the loop.
   Fixture fx = make_fixture(30, 30, 16, 4, {100, 400});
   const double D = 1.0 / 300;
   const double Q = 1.0 / 2000;
-  auto encoded = cooker::encode_geometry(fx.view(), fx.connectivity, {10, D, Q});
-  ASSERT_TRUE(encoded);
-  ASSERT_EQ(encoded->bytes[4], geometry::kVersion);
-  if (encoded->bytes[7] & geometry::kSmoothedFlag) {
-    const size_t smoothing = geometry::smoothing_offset(10, encoded->bytes[5]);
-    std::fill(encoded->bytes.begin() + smoothing, encoded->bytes.begin() + smoothing + geometry::smoothing_bytes(10), 0);
-  }
-  auto decoded = decode_geometry(encoded->bytes, fx.connectivity);
-  ASSERT_TRUE(decoded);
+  const uint32_t K = 10;
   using namespace cooker::geometry_detail;
-  auto pca = compute_trajectory_pca(fx.view(), 10, 1);
-  const uint32_t K = decoded->basis_count;
-  ASSERT_EQ(K, 10u);
-  const float step = read_f32(encoded->bytes, 20);
-  EXPECT_NEAR(step, D * pca.diagonal, 1e-6 * step);
-  // The encoder quantizes the coefficients refitted to its quantized basis.
+  auto pca = compute_trajectory_pca(fx.view(), K, 1);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
   auto basis = quantize_basis(pca, K, Q);
   ASSERT_TRUE(basis);
   Eigen::MatrixXd targets;
   refit_to_quantized_basis(pca, *basis, &targets);
+  auto coefficients = quantize_coefficients(pca, K, D, *plan, kCoefficientLambda, 0, &targets);
+  ASSERT_TRUE(coefficients);
+  ASSERT_TRUE(coefficients->smoothing.empty());
+  const std::vector<uint8_t> bytes = write_segment(pca, *basis, *coefficients, *plan);
+  auto decoded = decode_geometry(bytes, fx.connectivity);
+  ASSERT_TRUE(decoded) << decoded.error().describe();
+  ASSERT_EQ(decoded->basis_count, K);
+  const float step = read_f32(bytes, 20);
+  EXPECT_NEAR(step, D * pca.diagonal, 1e-6 * step);
   CoefficientErrors errors = coefficient_errors(fx, targets, decoded->coefficients, K, step);
   EXPECT_LE(errors.first_half, 1.0 + 1e-5);
   EXPECT_LE(errors.second_half, 1.0 + 1e-5);
@@ -343,6 +342,35 @@ TEST(GeometryCodec, RefittedCoefficientsFitTheQuantizedBasisBest) {
   EXPECT_NEAR(estimate, refitted, 0.05 * refitted);
 }
 
+TEST(GeometryCodec, BasisRefittedToTheDecodedCoefficientsLowersTheErrorItPredicts) {
+  // The rate-distortion quantizer pulls coefficients toward their predictions and the smoothing
+  // toward their neighbours: a mean and basis refitted to what the decoder has leave less error,
+  // after their own rounding too, and the function's two errors are those measured by decoding.
+  // A coarse coefficient step, so that the coefficients' error dominates (measured: -17 %).
+  Fixture fx = make_fixture(30, 24, 40);
+  using namespace cooker::geometry_detail;
+  const uint32_t K = 12;
+  auto pca = compute_trajectory_pca(fx.view(), K, 1);
+  auto plan = geometry::build_vertex_prediction(fx.connectivity);
+  ASSERT_TRUE(plan);
+  const double basis_step = 1.0 / 4000;
+  auto basis = quantize_basis(pca, K, basis_step);
+  ASSERT_TRUE(basis);
+  Eigen::MatrixXd targets;
+  refit_to_quantized_basis(pca, *basis, &targets);
+  auto coefficients = quantize_coefficients(pca, K, 1.0 / 100, *plan, kCoefficientLambda, 0, &targets);
+  ASSERT_TRUE(coefficients);
+  choose_smoothing(pca, *basis, *coefficients, *plan, &targets);
+  auto refit = refit_basis_to_coefficients(pca, *basis, *coefficients, *plan, basis_step);
+  ASSERT_TRUE(refit);
+  const double before = measure_error(fx.view(), dequantized_segment(pca, *basis, *coefficients, *plan), 1).squared;
+  const double after =
+      measure_error(fx.view(), dequantized_segment(pca, refit->basis, *coefficients, *plan), 1).squared;
+  EXPECT_NEAR(refit->error_before, before, 0.01 * before);
+  EXPECT_NEAR(refit->error, after, 0.01 * after);
+  EXPECT_LT(after, 0.9 * before);
+}
+
 TEST(GeometryCodec, QuantizedSegmentEstimateMatchesMeasuredError) {
   Fixture fx = make_fixture(25, 20, 40, 2);
   using namespace cooker::geometry_detail;
@@ -479,7 +507,10 @@ struct TwoStreamSegment {
     using namespace cooker::geometry_detail;
     TrajectoryPca without_period = pca;
     if (version < geometry::kFirstPeriodVersion) without_period.period = 0;
-    auto segment = quantize_segment(without_period, 16, 1.0 / 20000, 1.0 / 20000, plan, fit_streams);
+    // Without refitting the basis: a basis refitted to every stream's values would tie each
+    // stream's bytes (the basis vectors it codes, and after a second refit its coefficients) to
+    // the other streams' flags.
+    auto segment = quantize_segment(without_period, 16, 1.0 / 20000, 1.0 / 20000, plan, fit_streams, 0);
     EXPECT_TRUE(segment) << segment.error().describe();
     if (!segment) return {};
     // Versions before the smoothing's carry none.

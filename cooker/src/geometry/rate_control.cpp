@@ -49,6 +49,12 @@ constexpr double kRdoStartMargin = 0.997;
 // Before any calibration: the share measured on the shared sequences and generated sheets lies
 // between 0.86 (horse) and 0.93 (cow).
 constexpr double kUncalibratedRdoStart = 0.89;
+// The search ranks its candidates with the basis refitted once (segment_quantizer.h); the winner
+// is encoded with kBasisRefits, whose second refit lowers the error further and the exact check's
+// growth of the steps turns into bytes. With both refits in the search as well, measured at KG
+// 0.2 %: horse 60,549 bytes instead of 60,375, cow 119,335 instead of 119,462, chicken 88,518
+// instead of 88,708, for twice the cook time (the second refit quantizes the coefficients again).
+constexpr int kSearchBasisRefits = 1;
 constexpr double kMaxGrowth = 1.05;  // the final step growth towards the exact target, per round
 constexpr int kGrowthRounds = 3;  // stop the secant steps once the error is this close
 
@@ -161,8 +167,9 @@ class Search {
 
   // The real quantization (refitted, rate-distortion optimised coefficients) and its error
   // estimate.
-  std::optional<QuantizedSegment> quantized(uint32_t K, double coefficient_step, double basis_step) const {
-    auto q = quantize_segment(pca_, K, coefficient_step, basis_step, plan_, fit_streams_);
+  std::optional<QuantizedSegment> quantized(uint32_t K, double coefficient_step, double basis_step,
+                                            int basis_refits) const {
+    auto q = quantize_segment(pca_, K, coefficient_step, basis_step, plan_, fit_streams_, basis_refits);
     if (!q) return std::nullopt;
     return std::move(*q);
   }
@@ -186,7 +193,7 @@ class Search {
     double best_d = 0.0;
     double over_d = 0.0, over_error = 0.0;  // the smallest D tried whose error was over the goal
     for (int iteration = 0; iteration < kRdoIterations; ++iteration) {
-      auto q = quantized(K, d, basis_step_for(d, ratio));
+      auto q = quantized(K, d, basis_step_for(d, ratio), kSearchBasisRefits);
       if (!q) break;
       if (q->error <= goal) {
         if (d > best_d) {
@@ -226,7 +233,7 @@ class Search {
   }
 
   Result<std::vector<uint8_t>> encode(uint32_t K, double coefficient_step, double basis_step) const {
-    auto q = quantized(K, coefficient_step, basis_step);
+    auto q = quantized(K, coefficient_step, basis_step, kBasisRefits);
     if (!q) return make_error(ErrorCode::invalid_argument, "geometry: steps too small for the coder's value range");
     return write_segment(pca_, q->basis, q->coefficients, plan_);
   }

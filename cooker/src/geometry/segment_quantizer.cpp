@@ -151,9 +151,11 @@ std::vector<double> coefficient_energies(const QuantizedCoefficients& coefficien
 
 namespace {
 
-// quantize_basis, or with `coded` false round_basis.
+// quantize_basis, or with `coded` false round_basis. `fitted` ((K + 1) x 3F: the basis vectors in
+// stored units, then the mean; refit_basis_to_coefficients) replaces the PCA's mean and basis.
 Result<QuantizedBasis> quantize_basis_for(const TrajectoryPca& pca, uint32_t basis_count, double basis_step,
-                                          double lambda, const std::vector<double>* coefficient_energy, bool coded) {
+                                          double lambda, const std::vector<double>* coefficient_energy, bool coded,
+                                          const Eigen::MatrixXd* fitted = nullptr) {
   const size_t values = size_t(pca.frame_count) * 3;
   const uint32_t K = std::min(basis_count, pca.component_count());
   QuantizedBasis out;
@@ -172,7 +174,8 @@ Result<QuantizedBasis> quantize_basis_for(const TrajectoryPca& pca, uint32_t bas
   out.periodic.assign(K + 1, 0);
   out.shifts.assign(K + 1, 0);
   out.period = pca.period;
-  for (size_t j = 0; j < values; ++j) x[j] = pca.mean[j] / double(out.mean_step);
+  for (size_t j = 0; j < values; ++j)
+    x[j] = (fitted ? (*fitted)(Eigen::Index(K), Eigen::Index(j)) : pca.mean[j]) / double(out.mean_step);
   // The writer's streams (the same choice as quantize_coefficients'): each vector's context looks
   // at the previous one in its stream.
   const uint32_t S = std::max(1u, std::min(choose_stream_count(pca.vertex_count, pca.frame_count, K), geometry::kMaxStreams));
@@ -190,7 +193,8 @@ Result<QuantizedBasis> quantize_basis_for(const TrajectoryPca& pca, uint32_t bas
     out.basis_steps[k] = float(std::min(step, kMaxBasisStep));
     if (!usable_step(out.basis_steps[k])) return step_too_small("basis");
     for (size_t j = 0; j < values; ++j)
-      x[j] = pca.directions(Eigen::Index(j), k) * sqrt_frames / double(out.basis_steps[k]);
+      x[j] = (fitted ? (*fitted)(Eigen::Index(k), Eigen::Index(j)) : pca.directions(Eigen::Index(j), k) * sqrt_frames) /
+             double(out.basis_steps[k]);
     const uint32_t j = k + 1;
     const uint8_t* above = j > S ? &magnitudes[size_t(j - S) * values] : nullptr;
     if (!quantize_temporal(x.data(), values, lambda, &out.basis[size_t(k) * values], out.predictors[j], out.period,
@@ -791,21 +795,85 @@ ErrorTerms refit_to_quantized_basis(const TrajectoryPca& pca, const QuantizedBas
   return terms;
 }
 
+std::optional<RefittedBasis> refit_basis_to_coefficients(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                                         const QuantizedCoefficients& coefficients,
+                                                         const geometry::VertexPredictionPlan& plan, double basis_step) {
+  const uint32_t K = coefficients.basis_count, V = pca.vertex_count;
+  const Eigen::Index T = Eigen::Index(pca.frame_count) * 3, n = Eigen::Index(K) + 1;
+  if (K == 0 || K != basis.basis_count || K > pca.component_count() || V == 0) return std::nullopt;
+  const DecodedSegment decoded = dequantized_segment(pca, basis, coefficients, plan);
+  // Rows [c_i 1 p_i]: the decoder's coefficients, the mean's 1, and the data's first K
+  // projections. One product gives Z^T Z and Z^T P for Z = [C 1].
+  Eigen::MatrixXd rows(V, 2 * n - 1);
+  for (uint32_t i = 0; i < V; ++i)
+    for (uint32_t k = 0; k < K; ++k) rows(i, k) = double(decoded.coefficients[size_t(i) * K + k]);
+  rows.col(K).setOnes();
+  rows.rightCols(K) = pca.projections.leftCols(K);
+  const Eigen::MatrixXd products = rows.leftCols(n).transpose() * rows;
+  const Eigen::MatrixXd gram = products.leftCols(n);
+  const Eigen::Map<const Eigen::VectorXd> mean(pca.mean.data(), T);
+  const auto directions = pca.directions.leftCols(K);
+  // Z^T Y for the data inside the first K components, y_i = mean + D p_i.
+  const Eigen::MatrixXd cross = products.col(K) * mean.transpose() + products.rightCols(K) * directions.transpose();
+  const Eigen::MatrixXd fitted = Eigen::LDLT<Eigen::MatrixXd>(gram).solve(cross);
+  if (!fitted.allFinite()) return std::nullopt;
+  auto refitted = quantize_basis_for(pca, K, basis_step, kCoefficientLambda, nullptr, true, &fitted);
+  if (!refitted) return std::nullopt;
+  // |Y - Z W|^2 = |Y|^2 - 2 <W, Z^T Y> + <W, Z^T Z W>, plus the energy beyond K.
+  double data =
+      double(V) * mean.squaredNorm() + 2.0 * mean.dot(directions * products.row(K).rightCols(K).transpose());
+  for (uint32_t k = 0; k < K; ++k) data += pca.energy[k];
+  auto error_of = [&](const QuantizedBasis& b) {
+    Eigen::MatrixXd w(n, T);
+    for (uint32_t k = 0; k < K; ++k)
+      for (Eigen::Index j = 0; j < T; ++j)
+        w(k, j) = double(geometry::dequantize(b.basis[size_t(k) * size_t(T) + size_t(j)], b.basis_steps[k]));
+    for (Eigen::Index j = 0; j < T; ++j) w(K, j) = double(geometry::dequantize(b.mean[size_t(j)], b.mean_step));
+    const double inside = data - 2.0 * (w.array() * cross.array()).sum() + (w.array() * (gram * w).array()).sum();
+    return pca.tail_energy(K) + std::max(0.0, inside);
+  };
+  RefittedBasis out;
+  out.error_before = error_of(basis);
+  out.error = error_of(*refitted);
+  out.basis = std::move(*refitted);
+  return out;
+}
+
 Result<QuantizedSegment> quantize_segment(const TrajectoryPca& pca, uint32_t basis_count, double coefficient_step,
                                           double basis_step, const geometry::VertexPredictionPlan& plan,
-                                          uint8_t fit_streams) {
+                                          uint8_t fit_streams, int basis_refits) {
   const uint32_t K = std::min(basis_count, pca.component_count());
-  auto basis = quantize_basis(pca, K, basis_step);
-  if (!basis) return basis.error();
-  Eigen::MatrixXd targets;
-  const ErrorTerms terms = refit_to_quantized_basis(pca, *basis, &targets);
-  auto coefficients = quantize_coefficients(pca, K, coefficient_step, plan, kCoefficientLambda, 0, &targets, fit_streams);
-  if (!coefficients) return coefficients.error();
-  QuantizedSegment out{std::move(*basis), std::move(*coefficients), pca.tail_energy(K) + terms.mean};
-  for (double t : terms.basis) out.error += t;
-  const double other_error = out.error;
-  for (double t : choose_smoothing(pca, out.basis, out.coefficients, plan, &targets, other_error)) out.error += t;
-  return out;
+  auto first_basis = quantize_basis(pca, K, basis_step);
+  if (!first_basis) return first_basis.error();
+  std::optional<QuantizedSegment> best;
+  for (int round = 0;; ++round) {
+    QuantizedBasis basis = best ? best->basis : std::move(*first_basis);
+    Eigen::MatrixXd targets;
+    const ErrorTerms terms = refit_to_quantized_basis(pca, basis, &targets);
+    auto coefficients =
+        quantize_coefficients(pca, K, coefficient_step, plan, kCoefficientLambda, 0, &targets, fit_streams);
+    if (!coefficients) {
+      if (best) break;
+      return coefficients.error();
+    }
+    QuantizedSegment out{std::move(basis), std::move(*coefficients), pca.tail_energy(K) + terms.mean};
+    for (double t : terms.basis) out.error += t;
+    const double other_error = out.error;
+    for (double t : choose_smoothing(pca, out.basis, out.coefficients, plan, &targets, other_error)) out.error += t;
+    if (round < basis_refits) {
+      if (auto refit = refit_basis_to_coefficients(pca, out.basis, out.coefficients, plan, basis_step)) {
+        out.error = refit->error_before;
+        if (refit->error < refit->error_before) {
+          out.basis = std::move(refit->basis);
+          out.error = refit->error;
+        }
+      }
+    }
+    if (best && out.error >= best->error) break;
+    best = std::move(out);
+    if (round + 1 >= basis_refits) break;
+  }
+  return std::move(*best);
 }
 
 std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32_t basis_count,

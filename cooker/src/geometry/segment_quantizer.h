@@ -175,9 +175,38 @@ std::vector<double> coefficient_error_terms(const TrajectoryPca& pca, const Quan
 // `targets` nullptr: the error terms only (O(K^2 F), no O(V K^2) refit).
 ErrorTerms refit_to_quantized_basis(const TrajectoryPca& pca, const QuantizedBasis& basis, Eigen::MatrixXd* targets);
 
-// A segment's values as the encoder writes them: the mean and basis quantized (basis steps set by
-// the PCA's energies), the coefficients refitted to them and quantized in closed loop, and the
-// estimated squared error (truncation + the refit's terms + the coefficients' rounding).
+// The other half of the alternating fit: once the coefficients are quantized, the mean and basis
+// that fit the data best for the coefficients the decoder will have (least squares over the rows
+// [c_i 1], c_i smoothed and dequantized), quantized again with `basis_step` (as quantize_basis).
+// The rate-distortion quantizer pulls values toward their predictions and the smoothing toward
+// their neighbours, so the decoded coefficients are shrunken and mixed along directions a basis
+// can stretch back: on horse at KG 0.2 % this removes 14 % of the squared error (cow 6 %), net
+// of the basis's new rounding. The errors (|Y - Z W|^2 from Z^T Z and Z^T Y, plus the energy
+// beyond the first K components) are exact but for two small terms: the data beyond the first K
+// components is taken as orthogonal to the coefficients (measured: 2e-4 of the error), and the
+// decoder's smoothing weights, which depend on the basis, as those of `basis` (1e-5). Costs one
+// V x (K + 1) x (2K + 1) product. nullopt when the values leave the coder's range.
+struct RefittedBasis {
+  QuantizedBasis basis;
+  double error = 0.0;         // the squared error with `basis` refitted
+  double error_before = 0.0;  // the same measure with the `basis` given
+};
+std::optional<RefittedBasis> refit_basis_to_coefficients(const TrajectoryPca& pca, const QuantizedBasis& basis,
+                                                         const QuantizedCoefficients& coefficients,
+                                                         const geometry::VertexPredictionPlan& plan, double basis_step);
+
+// A segment's values as the encoder writes them, by alternating fits: the mean and basis quantized
+// (basis steps set by the PCA's energies), the coefficients refitted to them and quantized in
+// closed loop; then `basis_refits` times the mean and basis refitted to the decoder's coefficients
+// (refit_basis_to_coefficients, kept where that lowers the error), each refit after the first
+// preceded by the coefficients refitted and quantized again for the current basis. The result of
+// the last round that lowered the error, with its squared error (refit_basis_to_coefficients';
+// with no refit the estimate from the error terms: truncation + the refit's terms + the
+// coefficients' rounding). Measured at KG 0.2 %, whole files: one refit took horse from 63,378 to
+// 61,611 bytes, cow from 122,538 to 120,579, chicken from 90,457 to 89,436; the second (another
+// quantization of the coefficients; rate_control.cpp does it for the winner only) to 60,375,
+// 119,462 and 88,708. A third changes nothing.
+inline constexpr int kBasisRefits = 2;
 struct QuantizedSegment {
   QuantizedBasis basis;
   QuantizedCoefficients coefficients;
@@ -185,7 +214,8 @@ struct QuantizedSegment {
 };
 Result<QuantizedSegment> quantize_segment(const TrajectoryPca& pca, uint32_t basis_count, double coefficient_step,
                                           double basis_step, const geometry::VertexPredictionPlan& plan,
-                                          uint8_t fit_streams = geometry::kFitInEveryStream);
+                                          uint8_t fit_streams = geometry::kFitInEveryStream,
+                                          int basis_refits = kBasisRefits);
 // Total coefficient error term for rounding to nearest at this step (what lambda 0 would give),
 // without storing anything; nullopt when the step is too small for the coder's range.
 std::optional<double> rounded_coefficient_error(const TrajectoryPca& pca, uint32_t basis_count,
