@@ -146,7 +146,7 @@ TEST(ConnectivityBadInput, HeaderReadsTheDeclaredCounts) {
   bad[0] ^= 1;
   EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::corrupt);
   bad = *encoded;
-  for (uint8_t version : {uint8_t(3), uint8_t(4), uint8_t(6)}) {  // 3, 4: earlier coder rates, vertex map coding
+  for (uint8_t version : {uint8_t(3), uint8_t(4), uint8_t(7)}) {  // 3, 4: earlier coder rates, vertex map coding; 7: none yet
     bad[3] = version;
     EXPECT_EQ(read_connectivity_header(bad).error().code, ErrorCode::unsupported);
     EXPECT_EQ(decode_connectivity(bad).error().code, ErrorCode::unsupported);

@@ -118,11 +118,11 @@ TEST(ConnectivityRoundTrip, IrregularSphereWithPatchHoles) {
   EXPECT_GT(s.stats.vertex_map_bits_per_vertex, r.stats.vertex_map_bits_per_vertex);
 }
 
-// The vertex map is predicted from the input indices of the vertex's numbered neighbours, both
-// ways: a grid whose rows are numbered left to right or right to left at random (each vertex a
-// row neighbour's index + 1 or - 1, whatever order the traversal meets them in) costs little.
-// (Version 4, which offered only + 1 of the triangle's corners, needed 2.8 bits per vertex here;
-// this one 1.5: the vertices met first through a column neighbour, 49 away, are not predicted.)
+// The vertex map follows the input order whichever way it runs: a grid whose rows are numbered
+// left to right or right to left at random costs little. (Version 4, which offered only + 1 of
+// the triangle's corners, needed 2.8 bits per vertex here; version 5, the input indices near
+// those of earlier neighbours, 1.5: the vertices met first through a column neighbour, 49 away,
+// were not predicted; version 6, the walk in input order through the frontier, 0.53.)
 TEST(ConnectivityRoundTrip, VertexMapFollowsNeighboursNumberedEitherWay) {
   constexpr uint32_t kSide = 48;
   Mesh m = make_grid(kSide, kSide);
@@ -135,7 +135,48 @@ TEST(ConnectivityRoundTrip, VertexMapFollowsNeighboursNumberedEitherWay) {
   for (uint32_t& v : m.triangles) v = renumber[v];
   RoundTrip r = round_trip(m);
   std::printf("grid with rows numbered either way: vertex map %.3f bits/vertex\n", r.stats.vertex_map_bits_per_vertex);
-  EXPECT_LT(r.stats.vertex_map_bits_per_vertex, 2.0);
+  EXPECT_LT(r.stats.vertex_map_bits_per_vertex, 1.0);
+}
+
+// Streams of version 5 (vertex map entries in output order, .cmp files of versions 4 to 7) still
+// decode. The stream below was written by that version's encoder for a 5 x 4 grid numbered
+// (7x + 3y) mod 20, which folds it onto itself (non-manifold edges and vertices: cut copies), with
+// a hole, a fin on an interior edge, a degenerate triangle and an isolated vertex (21); the
+// expected output is what that version's decoder gave. Version 6 keeps the traversal and so the
+// output numbering: the current encoder's stream decodes to the same.
+TEST(ConnectivityRoundTrip, Version5StreamsStillDecode) {
+  const std::vector<uint32_t> kInput = {
+      0, 7, 10, 0, 10, 3, 7, 14, 17, 7, 17, 10, 14, 1, 4, 14, 4, 17, 1, 8, 11, 1, 11, 4, 3, 10, 13, 3, 13, 6,
+      10, 17, 0, 10, 0, 13, 4, 11, 14, 4, 14, 7, 6, 13, 16, 6, 16, 9, 13, 0, 3, 13, 3, 16, 0, 7, 10, 0, 10, 3,
+      7, 14, 17, 7, 17, 10, 10, 0, 20, 0, 0, 10
+  };
+  const std::vector<uint8_t> kStream = {
+      0x45, 0x42, 0x4b, 0x05, 0x16, 0x00, 0x00, 0x00, 0x2c, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x00,
+      0x86, 0x85, 0x00, 0xc0, 0x69, 0x43, 0xf5, 0x34, 0xa8, 0xcd, 0x20, 0x9b, 0xef, 0x70, 0x72, 0xee, 0xff,
+      0x03, 0xd1, 0x50, 0x1f, 0x77, 0x61, 0x5a, 0xf9, 0x0b, 0x6b, 0xc9, 0xa6, 0x79, 0xdf, 0x26, 0x83, 0xe0,
+      0xab, 0xa7, 0x0d, 0x3b, 0xf1, 0x67, 0x5f, 0x5a, 0x48
+  };
+  const std::vector<uint32_t> kTriangles = {
+      0, 1, 2, 1, 0, 3, 3, 0, 4, 4, 0, 5, 3, 2, 1, 1, 2, 6, 6, 2, 7, 7, 2, 1, 7, 1, 6, 7, 6, 8, 8, 6, 9, 9, 6,
+      7, 10, 8, 9, 5, 3, 4, 5, 4, 11, 12, 4, 5, 12, 5, 11, 12, 11, 13, 14, 15, 16, 15, 14, 17, 17, 14, 18, 19,
+      16, 15, 20, 21, 22, 2, 2, 1
+  };
+  const std::vector<uint32_t> kInputVertex = {
+      7, 10, 0, 17, 14, 4, 13, 3, 6, 16, 9, 1, 11, 8, 7, 10, 0, 17, 14, 3, 0, 20, 10, 2, 5, 12, 15, 18, 19, 21
+  };
+  ASSERT_EQ(kStream[3], 5);
+  auto old = decode_connectivity(kStream);
+  ASSERT_TRUE(old.ok()) << old.error().describe();
+  EXPECT_EQ(old->triangles, kTriangles);
+  EXPECT_EQ(old->input_vertex, kInputVertex);
+  EXPECT_EQ(old->input_vertex_count, 22u);
+  auto encoded = cooker::encode_connectivity(kInput, 22);
+  ASSERT_TRUE(encoded.ok());
+  EXPECT_EQ((*encoded)[3], 6);
+  auto current = decode_connectivity(*encoded);
+  ASSERT_TRUE(current.ok()) << current.error().describe();
+  EXPECT_EQ(current->triangles, kTriangles);
+  EXPECT_EQ(current->input_vertex, kInputVertex);
 }
 
 TEST(ConnectivityRoundTrip, OpenGridsAndHoles) {

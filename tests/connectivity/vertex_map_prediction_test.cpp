@@ -1,5 +1,5 @@
-// The vertex map's candidate order (runtime/src/connectivity/vertex_map_prediction.h) against its
-// definition written out plainly: for d = 1 .. kMapMaxDistance, every reference + d, then every
+// The vertex map's candidates (runtime/src/connectivity/vertex_map_prediction.h) against their
+// definitions written out plainly. Version 6: the frontier of the walk (below). Version 5: for d = 1 .. kMapMaxDistance, every reference + d, then every
 // reference - d, skipping indices out of range, used, or offered before. The decoder's scan skips
 // the indices other references offered first by arithmetic on their gaps; this checks that
 // arithmetic on random reference sets (repeats, neighbours one or two apart, the range's ends).
@@ -87,6 +87,103 @@ TEST(VertexMapPrediction, EarlierNeighboursAreTheFirstLowerOnes) {
   ASSERT_EQ(neighbours.of(8).size(), 2u);
   EXPECT_EQ(neighbours.of(8)[0], 6u);
   EXPECT_EQ(neighbours.of(8)[1], 7u);
+}
+
+// The version 6 frontier by its definition: the unused vertices with a used neighbour, the most
+// recently reached first (the step whose use() last met them), then more used neighbours first,
+// then lower ids.
+std::vector<uint32_t> frontier_by_definition(const std::vector<std::set<uint32_t>>& neighbours,
+                                             const std::vector<uint32_t>& used_order) {
+  const uint32_t n = uint32_t(neighbours.size());
+  std::vector<int64_t> reached(n, -1);
+  std::vector<uint32_t> touches(n, 0);
+  std::vector<bool> used(n, false);
+  for (size_t step = 0; step < used_order.size(); ++step) {
+    const uint32_t v = used_order[step];
+    used[v] = true;
+    for (uint32_t w : neighbours[v]) {
+      if (used[w]) continue;
+      reached[w] = int64_t(step);
+      ++touches[w];
+    }
+  }
+  std::vector<uint32_t> frontier;
+  for (uint32_t v = 0; v < n; ++v)
+    if (!used[v] && reached[v] >= 0) frontier.push_back(v);
+  std::sort(frontier.begin(), frontier.end(), [&](uint32_t a, uint32_t b) {
+    if (reached[a] != reached[b]) return reached[a] > reached[b];
+    if (touches[a] != touches[b]) return touches[a] > touches[b];
+    return a < b;
+  });
+  return frontier;
+}
+
+TEST(VertexMapPrediction, FrontierFollowsItsDefinition) {
+  // Random triangle soups (repeated triangles, high valences, several components) walked in a
+  // random order that often follows the frontier, as input orders do.
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const uint32_t n = 3 + rng() % 60;
+    const uint32_t triangle_count = 1 + rng() % (2 * n);
+    std::vector<uint32_t> triangles;
+    std::vector<std::set<uint32_t>> neighbours(n);
+    for (uint32_t t = 0; t < triangle_count; ++t) {
+      uint32_t v[3];
+      v[0] = rng() % n;
+      do v[1] = rng() % n; while (v[1] == v[0]);
+      do v[2] = rng() % n; while (v[2] == v[0] || v[2] == v[1]);
+      for (int k = 0; k < 3; ++k) {
+        triangles.push_back(v[k]);
+        neighbours[v[k]].insert(v[(k + 1) % 3]);
+        neighbours[v[k]].insert(v[(k + 2) % 3]);
+      }
+    }
+    FrontierWalk walk(triangles, n);
+    std::vector<uint32_t> used_order;
+    std::vector<bool> used(n, false);
+    for (uint32_t step = 0; step < n; ++step) {
+      const std::vector<uint32_t> expected = frontier_by_definition(neighbours, used_order);
+      for (uint32_t rank = 0; rank < expected.size() && rank < kMapMaxRank; ++rank) {
+        ASSERT_EQ(walk.at_rank(rank), expected[rank]) << "trial " << trial << " step " << step;
+        ASSERT_EQ(walk.rank_of(expected[rank]), rank) << "trial " << trial << " step " << step;
+      }
+      if (expected.size() < kMapMaxRank) {
+        EXPECT_EQ(walk.at_rank(uint32_t(expected.size())), FrontierWalk::kNone);
+      }
+      for (uint32_t v = 0; v < n; ++v) {
+        EXPECT_EQ(walk.used(v), bool(used[v]));
+        const bool in_frontier = std::find(expected.begin(), expected.end(), v) != expected.end();
+        if (!in_frontier) {
+          EXPECT_EQ(walk.rank_of(v), FrontierWalk::kNone);
+        }
+      }
+      // Next: mostly a frontier vertex of small rank, sometimes any unused one.
+      uint32_t next;
+      if (!expected.empty() && rng() % 4 != 0) {
+        next = expected[std::min<size_t>(rng() % 3, expected.size() - 1)];
+      } else {
+        do next = rng() % n; while (used[next]);
+      }
+      walk.use(next);
+      used[next] = true;
+      used_order.push_back(next);
+    }
+  }
+}
+
+TEST(VertexMapPrediction, FrontierRanksAreBounded) {
+  // A fan whose hub reaches every rim vertex at once: ranks from kMapMaxRank on are refused, so
+  // no stream can make the decoder walk further along the list.
+  const uint32_t rim = kMapMaxRank + 50;
+  std::vector<uint32_t> triangles;
+  for (uint32_t i = 0; i < rim; ++i) triangles.insert(triangles.end(), {0, 1 + i, 1 + (i + 1) % rim});
+  FrontierWalk walk(triangles, rim + 1);
+  walk.use(0);
+  EXPECT_EQ(walk.at_rank(0), 1u);  // all reached together, one used neighbour each: by id
+  EXPECT_EQ(walk.at_rank(kMapMaxRank - 1), kMapMaxRank);
+  EXPECT_EQ(walk.at_rank(kMapMaxRank), FrontierWalk::kNone);
+  EXPECT_EQ(walk.rank_of(kMapMaxRank + 1), FrontierWalk::kNone);
+  EXPECT_EQ(walk.rank_of(kMapMaxRank), kMapMaxRank - 1);
 }
 
 }  // namespace

@@ -19,10 +19,7 @@
 namespace coddyac::cooker {
 namespace {
 
-using coddyac::connectivity::EarlierNeighbours;
-using coddyac::connectivity::MapCandidates;
 using coddyac::connectivity::MapRankModel;
-using coddyac::connectivity::kMapMaxReferences;
 using coddyac::connectivity::StreamModels;
 using coddyac::connectivity::TraversalBuilder;
 using connectivity::ClosedMesh;
@@ -335,17 +332,12 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
     if (output_vertex[v] != kNoOutputId) output_input[output_vertex[v]] = mesh.vertex_input[mesh_vertex[v]];
   }
   std::vector<uint8_t> input_seen(vertex_count, 0);
-  uint32_t cuts = 0;
   for (uint32_t input : output_input) {
     if (input == connectivity::kHoleVertex) return internal("dummy vertex in a real triangle");
-    cuts += input_seen[input];
-    input_seen[input] = 1;
   }
-  models.cut_count.encode(encoder, cuts);
-  std::fill(input_seen.begin(), input_seen.end(), uint8_t(0));
   const int input_bits = index_bits(vertex_count);
-  // The output triangles (output ids, corners 1, 2, 0 as the decoder writes them), for the
-  // candidates' neighbourhoods.
+  // The output triangles (output ids, corners 1, 2, 0 as the decoder writes them), for the walk's
+  // frontier.
   std::vector<uint32_t> output_triangles;
   output_triangles.reserve(size_t(mesh.real_triangle_count) * 3);
   auto add_output_triangle = [&](uint32_t t) {
@@ -357,26 +349,22 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
   } else {
     for (uint32_t t = 0; t < mesh.triangle_count; ++t) add_output_triangle(t);
   }
-  const EarlierNeighbours neighbours(output_triangles, output_vertices);
-  MapCandidates candidates(vertex_count);
-  int64_t previous = -1;
-  // Entries as the decoder meets them: in output order.
-  for (uint32_t next_new = 0; next_new < output_vertices; ++next_new) {
-    const uint32_t input = output_input[next_new];
-    if (input_seen[input]) {
-      encoder.encode_bit(models.vertex_cut, 1);
-      encoder.encode_direct_bits(input, input_bits);
-      continue;
-    }
-    if (cuts > 0) encoder.encode_bit(models.vertex_cut, 0);
-    uint32_t references[kMapMaxReferences];
-    const uint32_t reference_count = map_references(previous, neighbours.of(next_new), output_input.data(), references);
-    const uint32_t rank = candidates.rank_of(references, reference_count, input);
+  // The walk: output vertices in input order, copies of one input vertex by output id.
+  std::vector<uint32_t> walk_order(output_vertices);
+  for (uint32_t v = 0; v < output_vertices; ++v) walk_order[v] = v;
+  std::stable_sort(walk_order.begin(), walk_order.end(),
+                   [&](uint32_t a, uint32_t b) { return output_input[a] < output_input[b]; });
+  coddyac::connectivity::FrontierWalk walk(output_triangles, output_vertices);
+  int64_t walked_input = -1, previous = -1;
+  for (uint32_t v : walk_order) {
+    models.input_step.encode(encoder, uint32_t(int64_t(output_input[v]) - walked_input));
+    walked_input = output_input[v];
+    const uint32_t rank = walk.rank_of(v);
     models.vertex_rank.encode(encoder, rank);
-    if (rank == MapRankModel::kMiss) models.vertex_step.encode(encoder, int32_t(int64_t(input) - previous - 1));
-    input_seen[input] = 1;
-    candidates.use(input);
-    previous = input;
+    if (rank == MapRankModel::kMiss) models.vertex_step.encode(encoder, int32_t(int64_t(v) - previous - 1));
+    walk.use(v);
+    input_seen[output_input[v]] = 1;
+    previous = v;
   }
 
   for (uint32_t i = 0; i < degenerates; ++i) {

@@ -13,13 +13,14 @@
 namespace coddyac::format {
 
 inline constexpr std::array<uint8_t, 8> kMagic = {'C', 'O', 'D', 'D', 'Y', 'A', 'C', 0x1A};
-inline constexpr uint32_t kVersion = 7;  // 7: geometry streams of version 9 (coefficient
+inline constexpr uint32_t kVersion = 8;  // 8: connectivity streams of version 6 (the vertex map
+                                         // as a walk in input order); 7: geometry streams of version 9 (coefficient
                                          // smoothing); 6: geometry streams of version 8 (periodic temporal
                                          // prediction); 5: geometry streams of version 7 (the
                                          // row fit per stream); 4: connectivity streams of version 5 (the
                                          // vertex map from neighbours); 3: geometry streams of
                                          // version 6 (the row fit); 2: the coder rates of version 5
-// Version 4 to 6 files hold streams this runtime still decodes (geometry 6 to 8, connectivity 5).
+// Version 4 to 7 files hold streams this runtime still decodes (geometry 6 to 9, connectivity 5).
 inline constexpr uint32_t kOldestReadVersion = 4;
 inline constexpr uint32_t kHeaderSize = 64;
 inline constexpr uint32_t kTocEntrySize = 32;

@@ -1,10 +1,11 @@
 // Connectivity decoder: Edgebreaker (CLERS) bitstream to triangles in traversal order.
 //
-// Stream layout (version 5; 4 predicted the vertex map from the triangle of first appearance
-// only, 3 had the range coder's earlier adaptation rates, 2 a two-tree residual class)
+// Stream layout (version 6; 5, still decoded, coded the vertex map in output order, as in 3
+// below; 4 predicted it from the triangle of first appearance only, 3 had the range coder's
+// earlier adaptation rates, 2 a two-tree residual class)
 // -------------------------------------------------------------------------------------
 //   bytes 0..2   magic "EBK"
-//   byte  3      version (5)
+//   byte  3      version (6, or 5)
 //   bytes 4..7   input vertex count n            (little-endian u32)
 //   bytes 8..11  traversal triangle count T      (real triangles + hole fan triangles)
 //   bytes 12..15 degenerate triangle count D     (triangles with a repeated index, kept aside)
@@ -26,13 +27,19 @@
 //     2. unless "plain": explicit gluings of the edges still free after the traversal (handles
 //        the zips could not find): count P, then P pairs (first corner as gap from the previous
 //        first corner + 1, second corner in index_bits(3T) direct bits).
-//     3. the vertex map (decoded vertex -> input vertex), one entry per vertex of the output
-//        triangles, in output order (see below; each triangle's corners 1, 2, 0): the count of
-//        cut copies, then per new vertex, when that count is not 0, a bit "cut copy" (then the
-//        input index in index_bits(n) direct bits); a first copy of an input vertex is its rank
-//        among the candidates of vertex_map_prediction.h (from the previous first copy and the
-//        vertex's neighbours numbered before it), or "none of them" (MapRankModel) and its index
-//        minus (previous first copy + 1) (ResidualModel).
+//     3. the vertex map (decoded vertex -> input vertex) of the vertices of the output triangles
+//        (numbered as below; each triangle's corners 1, 2, 0), as a walk through them in input
+//        order (cut copies of an input vertex by output id): per vertex, the step of the input
+//        index from the previous one (InputStepModel: 1, 0 for another copy, 2 or more past input
+//        vertices in no output triangle; the first from -1), then the vertex: its rank in the
+//        frontier of vertex_map_prediction.h (FrontierWalk), or "none of them" (MapRankModel) and
+//        its output id minus (the previous vertex's + 1) (ResidualModel).
+//        Version 5: one entry per vertex in output order: the count of cut copies, then per
+//        vertex, when that count is not 0, a bit "cut copy" (then the input index in
+//        index_bits(n) direct bits); a first copy of an input vertex is its rank among the
+//        candidates of vertex_map_prediction.h (from the previous first copy and the vertex's
+//        neighbours numbered before it), or "none of them" (MapRankModel) and its index minus
+//        (previous first copy + 1) (ResidualModel).
 //     4. D degenerate triangles: first index (index_bits(n) direct bits), one direct bit "second
 //        equals first" (else its index), two direct bits for the third (0: equals first, 1: equals
 //        second, 2: own index follows).
@@ -188,6 +195,42 @@ uint32_t number_output(const MapInput& in, uint32_t*& written) {
   return i;
 }
 
+// 3b, version 6. The walk through the `count` output vertices in input order (input_of), each from
+// the frontier of those before it. `seen` marks the input vertices used. Returns the number of
+// steps decoded (`count` unless a step was invalid); `copies` counts the steps that stayed on
+// the same input vertex.
+[[gnu::noinline]] uint32_t decode_map_walk(entropy::RangeDecoder& shared_decoder, StreamModels& models,
+                                           connectivity::FrontierWalk& walk, uint32_t count, uint32_t input_vertices,
+                                           uint8_t* const seen, uint32_t* const input_of, uint32_t& copies) {
+  using namespace connectivity;
+  entropy::RangeDecoder decoder = shared_decoder;
+  int64_t input = -1, previous = -1;
+  uint32_t i = 0;
+  for (; i < count; ++i) {
+    const uint64_t step = models.input_step.decode(decoder);
+    if (step == 0 && i == 0) break;
+    input += int64_t(step);
+    if (input >= int64_t(input_vertices)) break;
+    const uint32_t rank = models.vertex_rank.decode(decoder);
+    int64_t vertex;
+    if (rank != MapRankModel::kMiss) {
+      const uint32_t found = walk.at_rank(rank);
+      if (found == FrontierWalk::kNone) break;
+      vertex = found;
+    } else {
+      vertex = previous + 1 + models.vertex_step.decode(decoder);
+      if (vertex < 0 || vertex >= int64_t(count) || walk.used(uint32_t(vertex))) break;
+    }
+    walk.use(uint32_t(vertex));
+    copies += step == 0 ? 1u : 0u;
+    seen[size_t(input)] = 1;
+    input_of[size_t(vertex)] = uint32_t(input);
+    previous = vertex;
+  }
+  shared_decoder = decoder;
+  return i;
+}
+
 }  // namespace
 
 Result<ConnectivityHeader> read_connectivity_header(std::span<const uint8_t> bytes, const ConnectivityLimits& limits) {
@@ -197,7 +240,7 @@ Result<ConnectivityHeader> read_connectivity_header(std::span<const uint8_t> byt
                                                 " bytes, the header alone needs " + std::to_string(kHeaderSize));
   }
   if (bytes[0] != kMagic[0] || bytes[1] != kMagic[1] || bytes[2] != kMagic[2]) return corrupt("bad magic");
-  if (bytes[3] != kVersion) {
+  if (bytes[3] < kOldestVersion || bytes[3] > kVersion) {
     return make_error(ErrorCode::unsupported, "connectivity: stream version " + std::to_string(bytes[3]));
   }
   ConnectivityHeader header;
@@ -302,7 +345,8 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
   }
 
   // 3. The output triangles and the vertex map.
-  const uint32_t cuts = models.cut_count.decode(decoder);
+  const bool walk_map = bytes[3] >= 6;
+  const uint32_t cuts = walk_map ? 0 : models.cut_count.decode(decoder);
   if (decoder.failed() || cuts > vertex_count) return corrupt("bad count of cut vertex copies");
   DecodedConnectivity out;
   out.input_vertex_count = input_vertices;
@@ -313,14 +357,22 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
                      &builder.run_starts(), &state, triangles};
   uint32_t* written = out.triangles.data();
   const uint32_t mapped = number_output(map, written);
-  const connectivity::EarlierNeighbours neighbours({out.triangles.data(), written}, mapped);
   out.input_vertex.resize(mapped);
   uint32_t cuts_seen = 0;
-  const uint32_t decoded = decode_map_entries(decoder, models, neighbours, mapped, input_vertices, cuts,
-                                              input_seen.data(), out.input_vertex.data(), cuts_seen);
-  if (decoded < mapped) return corrupt("vertex map entry " + std::to_string(decoded) + " is invalid");
-  if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
-  if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
+  if (walk_map) {
+    connectivity::FrontierWalk walk({out.triangles.data(), written}, mapped);
+    const uint32_t decoded = decode_map_walk(decoder, models, walk, mapped, input_vertices, input_seen.data(),
+                                             out.input_vertex.data(), cuts_seen);
+    if (decoded < mapped) return corrupt("vertex map step " + std::to_string(decoded) + " is invalid");
+    if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
+  } else {
+    const connectivity::EarlierNeighbours neighbours({out.triangles.data(), written}, mapped);
+    const uint32_t decoded = decode_map_entries(decoder, models, neighbours, mapped, input_vertices, cuts,
+                                                input_seen.data(), out.input_vertex.data(), cuts_seen);
+    if (decoded < mapped) return corrupt("vertex map entry " + std::to_string(decoded) + " is invalid");
+    if (decoder.failed()) return corrupt("vertex map runs past the end of the data");
+    if (cuts_seen != cuts) return corrupt("fewer cut vertex copies than declared");
+  }
   const uint32_t output_vertices = uint32_t(out.input_vertex.size());
   // Input vertices marked in input_seen: each first copy marked one (cut copies name marked ones).
   uint32_t seen_count = mapped - cuts_seen;

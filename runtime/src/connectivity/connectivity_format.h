@@ -13,7 +13,9 @@
 namespace coddyac::connectivity {
 
 constexpr uint8_t kMagic[3] = {'E', 'B', 'K'};
-constexpr uint8_t kVersion = 5;  // 5: vertex map entries as ranks among neighbour candidates
+constexpr uint8_t kVersion = 6;  // 6: the vertex map as a walk in input order; 5: vertex map
+                                 // entries as ranks among neighbour candidates
+constexpr uint8_t kOldestVersion = 5;  // the oldest the decoder reads
 constexpr size_t kHeaderSize = 16;
 
 // Every triangle costs at least one adaptive binary decision, and a byte of payload holds at
@@ -146,6 +148,29 @@ class ResidualModel {
 };
 
 // All models of one stream, in one place so that encoder and decoder cannot drift apart.
+// The input index step of the version 6 walk (vertex_map_prediction.h): 1, the next input
+// vertex, almost always; 0, another copy of the same input vertex (where the mesh was cut); 2 or
+// more where input vertices in no output triangle are passed over.
+class InputStepModel {
+ public:
+  void encode(entropy::RangeEncoder& encoder, uint32_t step) {
+    encoder.encode_bit(one_, step != 1);
+    if (step == 1) return;
+    encoder.encode_bit(zero_, step != 0);
+    if (step > 1) skip_.encode(encoder, step - 2);
+  }
+  // Up to 2^32 + 1: the caller checks the running index against the vertex count.
+  uint64_t decode(entropy::RangeDecoder& decoder) {
+    if (!decoder.decode_bit(one_)) return 1;
+    if (!decoder.decode_bit(zero_)) return 0;
+    return uint64_t(skip_.decode(decoder)) + 2;
+  }
+
+ private:
+  entropy::BitModel one_, zero_;
+  entropy::UnsignedModel skip_;
+};
+
 struct StreamModels {
   ClersModel clers;
   entropy::BitModel traverse_start;  // a run goes on past its start triangle
@@ -156,10 +181,15 @@ struct StreamModels {
   entropy::UnsignedModel pair_gap;
   entropy::UnsignedModel hole_count;  // dummy vertices (one per boundary loop)
   entropy::UnsignedModel hole_gap;    // C symbols between two dummy vertices
+  // Version 5's vertex map:
   entropy::UnsignedModel cut_count;   // vertex map entries that copy an input vertex already seen
   entropy::BitModel vertex_cut;       // vertex map entry is a cut copy (coded only when cut_count > 0)
-  MapRankModel vertex_rank;           // first copy: its rank among the candidates, or none of them
-  ResidualModel vertex_step;          // none of them: input index minus (previous first copy + 1)
+  // Both versions': a rank among the candidates (5) or in the frontier (6), or none of them, and
+  // then an index minus (the previous one + 1): the input index of the previous first copy (5),
+  // the output id of the previous vertex of the walk (6).
+  MapRankModel vertex_rank;
+  ResidualModel vertex_step;
+  InputStepModel input_step;          // version 6: the walk's input index step
 };
 
 }  // namespace coddyac::connectivity

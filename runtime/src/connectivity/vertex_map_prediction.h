@@ -1,7 +1,26 @@
-// Vertex map prediction, shared by the connectivity encoder and decoder (stream version 5).
+// Vertex map prediction, shared by the connectivity encoder and decoder. The vertex map says which
+// input vertex each decoded (output) vertex is.
 //
-// The vertex map says which input vertex each decoded vertex is. Input meshes are numbered along
-// strips, rows or patches, so a vertex's input index is usually a few steps away from the input
+// Stream version 6 walks the output vertices in input order (FrontierWalk): input meshes are
+// numbered along strips, rows or patches, so the next input vertex is almost always a mesh
+// neighbour of one numbered shortly before it. The candidates are the frontier: the unused
+// vertices next to a used one, most recently reached first (when a vertex is used, its unused
+// neighbours move to the front, those with more used neighbours first: the next vertex of a
+// strip sits between the previous one and the row before). An entry is its rank in the frontier
+// (MapRankModel) or "none of them" and its output id minus (the previous one + 1); the input
+// index advances by a step that is 1 almost always (InputStepModel). Measured against version 5
+// (below) with the same models (connectivity_bench): horse 4.13 -> 3.74, cow 3.59 -> 2.83,
+// chicken 4.83 -> 4.52 bits per vertex, a 200k-triangle irregular sphere 4.55 -> 3.69, a UV
+// sphere 0.08 -> 0.006; the frontier misses only vertices with no used neighbour (horse: 451 of
+// 8,431). In simulation, a bounded history instead of the whole frontier (the neighbours of the
+// last 8 or 40 vertices) missed 20 or 13 % of horse's entries and cost 4 and 2 % more; the
+// neighbours in output id order instead of by their used neighbours, 8 % more. The price is
+// decoding time, as for version 5: walking the list and touching each neighbour's record are
+// dependent loads from memory (AMD EPYC, M triangles/s: horse 10.2 -> 7.1, cow 14.4 -> 10.4,
+// chicken 9.1 -> 7.8, the irregular sphere 11.5 -> 5.4); the topology is decoded once per asset.
+//
+// Stream version 5 (still decoded) coded the entries in output order, each vertex's input index
+// from those of vertices numbered before it: it is usually a few steps away from the input
 // index of the previous new vertex or of one of its mesh neighbours numbered before it (on the
 // horse, a quarter of the vertices sit at a neighbour's index - 1, a fifth at + 1, a sixth at the
 // previous vertex's + 1, most of the rest within a few steps). The candidates of an entry are
@@ -185,6 +204,107 @@ inline uint32_t map_references(int64_t previous, std::span<const uint32_t> earli
   for (uint32_t u : earlier) references[count++] = input_of[u];
   return count;
 }
+
+// Version 6: the frontier of a walk through the output vertices (see the top of this file), as a
+// doubly linked list in frontier order. Each use() costs the vertex's incident corners plus
+// sorting its newly reached neighbours, and a rank at most kMapMaxRank steps along the list,
+// whatever the stream says. (The batches each use() reached, appended to one array and walked
+// back past the entries of vertices used or reached again since, decoded 10 to 20 % more slowly.)
+class FrontierWalk {
+ public:
+  static constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+  // `triangles`: output ids, every one below `vertex_count`; they must outlive the walk.
+  FrontierWalk(std::span<const uint32_t> triangles, uint32_t vertex_count)
+      : triangles_(triangles), first_(size_t(vertex_count) + 1, 0), nodes_(vertex_count) {
+    // Incident triangles of each vertex (counting sort).
+    const size_t corners = triangles.size() - triangles.size() % 3;
+    for (size_t c = 0; c < corners; ++c) ++first_[triangles[c] + 1];
+    for (uint32_t v = 0; v < vertex_count; ++v) first_[v + 1] += first_[v];
+    incident_.resize(corners);
+    std::vector<uint32_t> fill(first_.begin(), first_.end() - 1);
+    for (size_t c = 0; c < corners; ++c) incident_[fill[triangles[c]]++] = uint32_t(c / 3);
+  }
+
+  bool used(uint32_t v) const { return nodes_[v].state == kUsed; }
+
+  // v's rank in the frontier, or kNone when it is not among the first kMapMaxRank.
+  uint32_t rank_of(uint32_t v) const {
+    if (nodes_[v].state != kInFrontier) return kNone;
+    uint32_t rank = 0;
+    for (uint32_t at = head_; at != kNone && rank < kMapMaxRank; at = nodes_[at].next, ++rank) {
+      if (at == v) return rank;
+    }
+    return kNone;
+  }
+
+  // The vertex of rank `rank`, or kNone when the frontier is shorter (or rank >= kMapMaxRank).
+  uint32_t at_rank(uint32_t rank) const {
+    if (rank >= kMapMaxRank) return kNone;
+    uint32_t at = head_;
+    for (; at != kNone && rank > 0; --rank) at = nodes_[at].next;
+    return at;
+  }
+
+  // Marks v used (it must not be) and moves its unused neighbours to the front: more used
+  // neighbours first, then lower ids.
+  void use(uint32_t v) {
+    if (nodes_[v].state == kInFrontier) unlink(v);
+    nodes_[v].state = kUsed;
+    batch_.clear();
+    for (uint32_t i = first_[v]; i < first_[v + 1]; ++i) {
+      const uint32_t* corner = &triangles_[size_t(incident_[i]) * 3];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t w = corner[k];
+        Node& node = nodes_[w];
+        if (node.state == kUsed || node.stamp == v + 1) continue;  // v itself, used, or met already
+        node.stamp = v + 1;
+        ++node.touches;
+        if (node.state == kInFrontier) unlink(w);
+        // Insertion sort: the batch is a vertex's neighbours, a handful.
+        size_t at = batch_.size();
+        batch_.push_back(w);
+        for (; at > 0 && before(w, batch_[at - 1]); --at) batch_[at] = batch_[at - 1];
+        batch_[at] = w;
+      }
+    }
+    for (size_t i = batch_.size(); i-- > 0;) push_front(batch_[i]);
+  }
+
+ private:
+  static constexpr uint8_t kUntouched = 0, kInFrontier = 1, kUsed = 2;
+  // One record per vertex (a use() reads and writes all of a neighbour's fields).
+  struct Node {
+    uint32_t next = kNone, previous = kNone;
+    uint32_t touches = 0;  // used neighbours
+    uint32_t stamp = 0;    // 1 + the vertex whose use() met it last (0: never)
+    uint8_t state = kUntouched;
+  };
+
+  bool before(uint32_t a, uint32_t b) const {
+    return nodes_[a].touches != nodes_[b].touches ? nodes_[a].touches > nodes_[b].touches : a < b;
+  }
+  void unlink(uint32_t v) {
+    const uint32_t before = nodes_[v].previous, after = nodes_[v].next;
+    (before == kNone ? head_ : nodes_[before].next) = after;
+    if (after != kNone) nodes_[after].previous = before;
+    nodes_[v].state = kUntouched;
+  }
+  void push_front(uint32_t v) {
+    nodes_[v].previous = kNone;
+    nodes_[v].next = head_;
+    if (head_ != kNone) nodes_[head_].previous = v;
+    head_ = v;
+    nodes_[v].state = kInFrontier;
+  }
+
+  std::span<const uint32_t> triangles_;
+  std::vector<uint32_t> first_;     // V + 1: offsets into incident_
+  std::vector<uint32_t> incident_;  // triangles around each vertex
+  std::vector<Node> nodes_;
+  uint32_t head_ = kNone;
+  std::vector<uint32_t> batch_;
+};
 
 // An entry's outcome: rank 0, another rank, or none of the candidates; the previous entry's is
 // the context of the next.
