@@ -777,10 +777,12 @@ ErrorTerms refit_to_quantized_basis(const TrajectoryPca& pca, const QuantizedBas
   const Eigen::VectorXd mean_in_basis = quantized.transpose() * mean_error;
   const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
   if (targets) {
+    // c'_i = c_i (I + W G^-1) + sqrt(F) (G^-1 dm B'^T)^T: one V x K x K product.
     const auto p = pca.projections.leftCols(K);
-    Eigen::MatrixXd shift = p * cross;
-    shift.rowwise() += sqrt_frames * mean_in_basis.transpose();
-    *targets = p + solver.solve(shift.transpose()).transpose();
+    const Eigen::MatrixXd map = Eigen::MatrixXd::Identity(K, K) + solver.solve(cross.transpose()).transpose();
+    const Eigen::VectorXd offset = sqrt_frames * solver.solve(mean_in_basis);
+    *targets = p * map;
+    targets->rowwise() += offset.transpose();
   }
   // What is left of an error y is |y|^2 - (B' y)^T G^-1 (B' y).
   ErrorTerms terms;
@@ -802,26 +804,27 @@ std::optional<RefittedBasis> refit_basis_to_coefficients(const TrajectoryPca& pc
   const Eigen::Index T = Eigen::Index(pca.frame_count) * 3, n = Eigen::Index(K) + 1;
   if (K == 0 || K != basis.basis_count || K > pca.component_count() || V == 0) return std::nullopt;
   const DecodedSegment decoded = dequantized_segment(pca, basis, coefficients, plan);
-  // Rows [c_i 1 p_i]: the decoder's coefficients, the mean's 1, and the data's first K
-  // projections. One product gives Z^T Z and Z^T P for Z = [C 1].
-  Eigen::MatrixXd rows(V, 2 * n - 1);
+  // Rows [c_i 1]: the decoder's coefficients and the mean's 1. Z^T Z (symmetric: a rank update
+  // computes one triangle) and Z^T P, P the data's first K projections.
+  Eigen::MatrixXd rows(V, n);
   for (uint32_t i = 0; i < V; ++i)
     for (uint32_t k = 0; k < K; ++k) rows(i, k) = double(decoded.coefficients[size_t(i) * K + k]);
   rows.col(K).setOnes();
-  rows.rightCols(K) = pca.projections.leftCols(K);
-  const Eigen::MatrixXd products = rows.leftCols(n).transpose() * rows;
-  const Eigen::MatrixXd gram = products.leftCols(n);
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(n, n);
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
+  gram.triangularView<Eigen::StrictlyUpper>() = gram.transpose();
+  const Eigen::MatrixXd projected = rows.transpose() * pca.projections.leftCols(K);  // Z^T P
   const Eigen::Map<const Eigen::VectorXd> mean(pca.mean.data(), T);
   const auto directions = pca.directions.leftCols(K);
   // Z^T Y for the data inside the first K components, y_i = mean + D p_i.
-  const Eigen::MatrixXd cross = products.col(K) * mean.transpose() + products.rightCols(K) * directions.transpose();
+  const Eigen::MatrixXd cross = gram.col(K) * mean.transpose() + projected * directions.transpose();
   const Eigen::MatrixXd fitted = Eigen::LDLT<Eigen::MatrixXd>(gram).solve(cross);
   if (!fitted.allFinite()) return std::nullopt;
   auto refitted = quantize_basis_for(pca, K, basis_step, kCoefficientLambda, nullptr, true, &fitted);
   if (!refitted) return std::nullopt;
   // |Y - Z W|^2 = |Y|^2 - 2 <W, Z^T Y> + <W, Z^T Z W>, plus the energy beyond K.
   double data =
-      double(V) * mean.squaredNorm() + 2.0 * mean.dot(directions * products.row(K).rightCols(K).transpose());
+      double(V) * mean.squaredNorm() + 2.0 * mean.dot(directions * projected.row(K).transpose());
   for (uint32_t k = 0; k < K; ++k) data += pca.energy[k];
   auto error_of = [&](const QuantizedBasis& b) {
     Eigen::MatrixXd w(n, T);
