@@ -221,6 +221,7 @@ int main(int argc, char** argv) {
     options.frames_per_second = a.fps;
     if (!a.clips.empty()) options.clip_name = a.clips[0];
     options.progress = [&](uint32_t done, uint32_t total) { bar.update("reading", done, total); };
+    options.threads = a.threads;
     animation = cooker::import_obj_sequence(a.input, options);
   }
   if (!animation) {

@@ -301,16 +301,19 @@ TEST_F(ToolsTest, OutputIndependentOfThreads) {
   EXPECT_TRUE(files[0] == files[1]);
 }
 
-// Property: bad input fails with status 1 and a message naming the problem, and leaves no output.
+// Property: bad input fails with status 1 and a message naming the problem (the first bad frame,
+// also when several threads read the frames), and leaves no output.
 TEST_F(ToolsTest, BadInputFailsWithoutOutput) {
   fs::path out = dir_ / "bad.cmp";
   auto expect_failure = [&](const fs::path& input, const std::string& message_part) {
-    ToolRun r = run(CODDYAC_COOK_TOOL, {input.string(), "-o", out.string(), "--quiet"});
-    EXPECT_EQ(r.status, 1) << r.output;
-    EXPECT_NE(r.output.find("coddyac-cook: error: "), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find(message_part), std::string::npos) << r.output;
-    EXPECT_FALSE(fs::exists(out));
-    EXPECT_EQ(temporary_files(dir_), 0u);
+    for (const char* threads : {"1", "3"}) {
+      ToolRun r = run(CODDYAC_COOK_TOOL, {input.string(), "-o", out.string(), "--quiet", "--threads", threads});
+      EXPECT_EQ(r.status, 1) << r.output;
+      EXPECT_NE(r.output.find("coddyac-cook: error: "), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(message_part), std::string::npos) << threads << " threads: " << r.output;
+      EXPECT_FALSE(fs::exists(out));
+      EXPECT_EQ(temporary_files(dir_), 0u);
+    }
   };
   expect_failure(dir_ / "missing", "missing");
 
@@ -337,6 +340,8 @@ TEST_F(ToolsTest, BadInputFailsWithoutOutput) {
   fs::path garbage = frame_set("garbage");
   std::ofstream(garbage / "2.obj") << "v 0 0 0\nv 1 0 zero\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n";
   expect_failure(garbage, "garbage/2.obj:2: 'zero' is not a number");
+  std::ofstream(garbage / "3.obj") << "v 0 0 0\nv 1 nan 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n";
+  expect_failure(garbage, "garbage/2.obj:2: 'zero' is not a number");  // 3.obj is bad too, later
 
   fs::path empty = dir_ / "empty";
   fs::create_directories(empty);

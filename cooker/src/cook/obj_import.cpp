@@ -2,11 +2,13 @@
 #include <coddyac/cooker/obj_import.h>
 
 #include "cook/natural_order.h"
+#include "geometry/parallel_for.h"
 
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string_view>
 
@@ -184,39 +186,60 @@ Result<SourceAnimation> import_obj_sequence(const std::string& directory, const 
   clip.frame_count = uint32_t(names.size());
 
   const uint32_t total = uint32_t(names.size());
-  for (uint32_t f = 0; f < total; ++f) {
-    fs::path path = folder / names[f];
-    std::string display = (fs::path(folder.filename()) / names[f]).string();
-    if (folder.filename().empty()) display = path.string();
-    auto text = read_text(path);
-    if (!text) return text.error();
-    auto frame = parse_obj(display, *text, f == 0);
-    if (!frame) return frame.error();
-    const uint32_t vertex_count = uint32_t(frame->positions.size() / 3);
-    if (f == 0) {
-      animation.vertex_count = vertex_count;
-      animation.triangles = std::move(frame->triangles);
-      animation.texcoords = vertex_texcoords(*frame, animation.warnings);
-      animation.positions.reserve(size_t(total) * vertex_count * 3);
-    } else {
-      if (vertex_count != animation.vertex_count) {
-        return make_error(ErrorCode::corrupt, display + ": " + std::to_string(vertex_count) + " vertices, expected " +
-                                                  std::to_string(animation.vertex_count));
-      }
-      if (frame->triangles != animation.triangles) {
-        size_t differs = 0;
-        while (differs < frame->triangles.size() && differs < animation.triangles.size() &&
-               frame->triangles[differs] == animation.triangles[differs]) {
-          ++differs;
-        }
-        return make_error(ErrorCode::corrupt, display + ": faces differ from the first frame's (" +
-                                                  std::to_string(frame->triangles.size() / 3) + " triangles, expected " +
-                                                  std::to_string(animation.triangles.size() / 3) + "; first difference at triangle " +
-                                                  std::to_string(differs / 3) + ")");
-      }
+  auto display_name = [&](uint32_t f) {
+    if (folder.filename().empty()) return (folder / names[f]).string();
+    return (fs::path(folder.filename()) / names[f]).string();
+  };
+  auto read_frame = [&](uint32_t f) -> Result<ObjFrame> {
+    try {
+      auto text = read_text(folder / names[f]);
+      if (!text) return text.error();
+      return parse_obj(display_name(f), *text, f == 0);
+    } catch (const std::bad_alloc&) {
+      return make_error(ErrorCode::out_of_memory, display_name(f) + ": out of memory");
     }
-    animation.positions.insert(animation.positions.end(), frame->positions.begin(), frame->positions.end());
-    if (options.progress) options.progress(f + 1, total);
+  };
+  // Frames are parsed a batch at a time on the threads, then checked and appended in order, so
+  // the first bad frame is the one reported whatever the thread count, and at most a batch of
+  // parsed frames is held besides the positions.
+  const uint32_t threads = std::max(1u, options.threads);
+  const uint32_t batch = threads == 1 ? 1 : 4 * threads;
+  std::vector<std::optional<Result<ObjFrame>>> parsed(batch);
+  for (uint32_t first = 0; first < total; first += batch) {
+    const uint32_t count = std::min(batch, total - first);
+    geometry_detail::parallel_for(count, threads, [&](size_t i) { parsed[i].emplace(read_frame(first + uint32_t(i))); });
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t f = first + i;
+      Result<ObjFrame>& frame = *parsed[i];
+      if (!frame) return frame.error();
+      const std::string display = display_name(f);
+      const uint32_t vertex_count = uint32_t(frame->positions.size() / 3);
+      if (f == 0) {
+        animation.vertex_count = vertex_count;
+        animation.triangles = std::move(frame->triangles);
+        animation.texcoords = vertex_texcoords(*frame, animation.warnings);
+        animation.positions.reserve(size_t(total) * vertex_count * 3);
+      } else {
+        if (vertex_count != animation.vertex_count) {
+          return make_error(ErrorCode::corrupt, display + ": " + std::to_string(vertex_count) + " vertices, expected " +
+                                                    std::to_string(animation.vertex_count));
+        }
+        if (frame->triangles != animation.triangles) {
+          size_t differs = 0;
+          while (differs < frame->triangles.size() && differs < animation.triangles.size() &&
+                 frame->triangles[differs] == animation.triangles[differs]) {
+            ++differs;
+          }
+          return make_error(ErrorCode::corrupt, display + ": faces differ from the first frame's (" +
+                                                    std::to_string(frame->triangles.size() / 3) + " triangles, expected " +
+                                                    std::to_string(animation.triangles.size() / 3) +
+                                                    "; first difference at triangle " + std::to_string(differs / 3) + ")");
+        }
+      }
+      animation.positions.insert(animation.positions.end(), frame->positions.begin(), frame->positions.end());
+      parsed[i].reset();
+      if (options.progress) options.progress(f + 1, total);
+    }
   }
   animation.clips.push_back(std::move(clip));
   return animation;

@@ -12,8 +12,11 @@ namespace coddyac::cooker {
 struct ObjSequenceOptions {
   float frames_per_second = 30.0f;
   std::string clip_name;  // empty: the directory's name
-  // Called after each frame is read (frames_read, frames_total); may be empty.
+  // Called after each frame is read (frames_read, frames_total), on the calling thread; may be empty.
   std::function<void(uint32_t, uint32_t)> progress;
+  // Threads that read and parse frames (a few at a time, in file order). The result, and the
+  // error for a bad sequence, are the same for any count.
+  uint32_t threads = 1;
 };
 
 // Reads every *.obj in `directory`, in natural numeric order of the file names (2.obj before
