@@ -271,7 +271,7 @@ int main(int argc, char** argv) {
     // rather than let a build believe the target was met.
     std::fprintf(stderr,
                  "%s: warning: KG error %.4g%% is above the target %.4g%%: no number of bases and steps reaches it "
-                 "(float positions and the PCA's float sums resolve errors down to about 1e-5 %%)\n",
+                 "(float positions and the finest steps leave a floor near 2e-4 %% on the shared assets)\n",
                  kTool, cooked->stats.kg_error_percent, a.error);
   }
   if (!a.quiet) {

@@ -76,27 +76,27 @@ TEST(ColumnProducts, IsCloseToTheProductInDouble) {
     PathGuard guard;
     column_products_path() = path;
     const Eigen::MatrixXd got = column_products(m.data(), rows, columns, columns, 1, 2);
-    // Float sums over 2048 rows: relative errors of a few 1e-7 per entry, measured against the
-    // entry's scale sqrt(P_aa P_cc) (off-diagonal entries can be near zero).
+    // Exact products summed in double, in another order than Eigen's: relative differences of a
+    // few 1e-16 per entry, measured against the entry's scale sqrt(P_aa P_cc) (off-diagonal
+    // entries can be near zero). Float sums had been off by a few 1e-7.
     for (Eigen::Index a = 0; a < want.rows(); ++a)
       for (Eigen::Index c = 0; c < want.cols(); ++c)
-        ASSERT_NEAR(got(a, c), want(a, c), 2e-5 * std::sqrt(want(a, a) * want(c, c))) << a << ", " << c;
+        ASSERT_NEAR(got(a, c), want(a, c), 1e-13 * std::sqrt(want(a, a) * want(c, c))) << a << ", " << c;
   }
 }
 
-TEST(ColumnProducts, FloatRoundingStaysWithinARunOfRows) {
-  // Sums of equal positive terms are where float rounding grows fastest (in step with the count):
-  // in runs of kRunRows (128) rows added in double, the relative error stays near 15 ulps, where
-  // float sums over runs of 2,048 rows (as the first version had) reach ~440 (measured). A PCA at
-  // tight targets needs it: it resolves energies down to 1e-7 of the total.
+TEST(ColumnProducts, SumsOfEqualTermsKeepDoublePrecision) {
+  // Sums of equal positive terms are where rounding grows fastest (in step with the count): over
+  // 4,096 rows the error stays within a few hundred double ulps, where float sums in runs of 128
+  // rows reached ~15 float ulps (1e-6), enough to leave a PCA's small components unresolved.
   const size_t rows = 4096, columns = 40;
   const std::vector<float> m(rows * columns, 0.3f);
   const double exact = double(rows) * double(0.3f) * double(0.3f);
   const Eigen::MatrixXd got = column_products(m.data(), rows, columns, columns, 1, 2);
-  const double ulp = 0x1p-24;
+  const double ulp = 0x1p-53;
   for (Eigen::Index a = 0; a < got.rows(); ++a)
     for (Eigen::Index c = 0; c < got.cols(); ++c)
-      ASSERT_LE(std::fabs(got(a, c) - exact), 32.0 * ulp * exact) << a << ", " << c;
+      ASSERT_LE(std::fabs(got(a, c) - exact), 1024.0 * ulp * exact) << a << ", " << c;
 }
 
 TEST(ColumnProducts, EmptyMatrices) {

@@ -390,10 +390,13 @@ TEST(GeometryCodec, QuantizedSegmentEstimateMatchesMeasuredError) {
 // A grid whose rest shape is irregular (every vertex moved within its cell) under smooth motion
 // and little noise: the parallelograms miss by the same offsets in every coefficient, which is
 // what the row fit learns.
-Fixture make_irregular_fixture(uint32_t width, uint32_t height, uint32_t frames) {
+// `noise` > 0 adds Gaussian noise of that deviation to every coordinate: without it the motion
+// has rank 8 (and so at most 8 PCA components).
+Fixture make_irregular_fixture(uint32_t width, uint32_t height, uint32_t frames, float noise = 0.0f) {
   Fixture f = make_fixture(width, height, frames);
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> jitter(-0.35f, 0.35f);
+  std::normal_distribution<float> gauss(0.0f, noise > 0.0f ? noise : 1.0f);
   const uint32_t V = f.mesh.vertex_count;
   for (uint32_t v = 0; v < V; ++v) {
     const float u = (float(v % width) + jitter(rng)) / float(width - 1);
@@ -404,6 +407,8 @@ Fixture make_irregular_fixture(uint32_t width, uint32_t height, uint32_t frames)
       q[0] = u + 0.1f * std::sin(2.0f * w + a);
       q[1] = w + 0.1f * std::cos(3.0f * u - a);
       q[2] = 0.3f * std::sin(3.0f * u + a) * std::cos(2.0f * w - 2.0f * a);
+      if (noise > 0.0f)
+        for (int c = 0; c < 3; ++c) q[c] += gauss(rng);
     }
   }
   return f;
@@ -495,7 +500,7 @@ TEST(GeometryCodec, TheEncoderKeepsTheRowFitOnlyWhereItPays) {
 // A segment large enough for two coder streams, its PCA and plan, and the bytes written with the
 // row fit in the streams `fit_streams` names.
 struct TwoStreamSegment {
-  Fixture fx = make_irregular_fixture(60, 48, 24);
+  Fixture fx = make_irregular_fixture(60, 48, 24, 1e-3f);  // 16 components: two streams
   cooker::geometry_detail::TrajectoryPca pca = cooker::geometry_detail::compute_trajectory_pca(fx.view(), 16, 1);
   geometry::VertexPredictionPlan plan = *geometry::build_vertex_prediction(fx.connectivity);
   struct Written {

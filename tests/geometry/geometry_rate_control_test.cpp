@@ -49,6 +49,21 @@ TEST(GeometryRateControl, MeetsTheTargetErrorMeasuredByDecoding) {
   }
 }
 
+// Property: tight targets are met, and approached rather than overshot, down to 0.001 %. The PCA's
+// covariance and projections are summed in double: in float, their rounding left components the
+// rate control could not resolve, and it fell back to every component at the finest steps.
+TEST(GeometryRateControl, TightTargetsAreMetWithoutOvershooting) {
+  Data d = make_data(24, 20, 40);
+  d.positions = test::animate_grid(d.mesh, d.frames, 2e-6f);
+  for (double target : {0.01, 0.003, 0.001}) {
+    SCOPED_TRACE(target);
+    auto r = cooker::encode_geometry_for_error(d.view(), d.connectivity, target);
+    ASSERT_TRUE(r) << r.error().describe();
+    EXPECT_LE(r->kg_error_percent, target);
+    EXPECT_GT(r->kg_error_percent, 0.5 * target);
+  }
+}
+
 // Property: with vertex weights (welded seams), the target holds for the KG error over the
 // source vertices, each weighted vertex repeated as often as its weight says, and is approached
 // (not met by a wide margin); the weights are checked.

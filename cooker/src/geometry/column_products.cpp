@@ -1,6 +1,6 @@
 // column_products: blocks of rows packed by panels of 32 columns (zero-padded), then, per panel
-// (one work item each, largest first), register tiles of a few rows by two vectors whose float
-// sums stay in registers over a run of rows and are then added to double sums. See
+// (one work item each, largest first), register tiles of a few rows by two vectors whose double
+// sums stay in registers over a run of rows and are then added to the entries' sums. See
 // column_products.h for the order of operations that makes every path give the same bits.
 #include "geometry/column_products.h"
 
@@ -17,16 +17,17 @@ namespace {
 constexpr size_t kPanel = 32;         // output columns per work item: two AVX-512 vectors
 constexpr size_t kPackedRows = 2048;  // rows packed at a time
 
-using Vector4 = float __attribute__((vector_size(16)));
-using Vector8 = float __attribute__((vector_size(32)));
-using Vector16 = float __attribute__((vector_size(64)));
+// Double vectors of 2, 4 and 8 lanes, and the float vectors their lanes are loaded from.
+using Doubles2 = double __attribute__((vector_size(16)));
 using Doubles4 = double __attribute__((vector_size(32)));
 using Doubles8 = double __attribute__((vector_size(64)));
-using Doubles16 = double __attribute__((vector_size(128)));
-template <class V> struct DoublesOf;  // the double vector with V's lanes
-template <> struct DoublesOf<Vector4> { using type = Doubles4; };
-template <> struct DoublesOf<Vector8> { using type = Doubles8; };
-template <> struct DoublesOf<Vector16> { using type = Doubles16; };
+using Floats2 = float __attribute__((vector_size(8)));
+using Floats4 = float __attribute__((vector_size(16)));
+using Floats8 = float __attribute__((vector_size(32)));
+template <class D> struct FloatsOf;  // the float vector with D's lanes
+template <> struct FloatsOf<Doubles2> { using type = Floats2; };
+template <> struct FloatsOf<Doubles4> { using type = Floats4; };
+template <> struct FloatsOf<Doubles8> { using type = Floats8; };
 
 // A block's rows packed by panels, [column / kPanel][row][column % kPanel], so that the loops
 // below read memory in order (a padded row of 1,200 columns is 4.8 kB long: too long a stride for
@@ -37,66 +38,68 @@ struct PackedBlock {
 };
 
 // For the tile of kRows rows by two vectors at (a, c), c in the panel at b: the products
-// M[i][a + r] * M[i][c + j] of the block's rows, summed in float over each run of kRunRows rows
-// in order, each run's sum added in double to sums[a + r][c + j] (row-major, `stride` doubles).
-template <class V, int kRows>
+// M[i][a + r] * M[i][c + j] of the block's rows, in double (exact: a float times a float fits a
+// double's mantissa), summed in double over each run of kRunRows rows in order, each run's sum
+// added to sums[a + r][c + j] (row-major, `stride` doubles).
+template <class D, int kRows>
 [[gnu::always_inline]] inline void add_tile(const PackedBlock& block, size_t a, size_t b, size_t c, double* sums,
                                             size_t stride) {
-  constexpr size_t kLanes = sizeof(V) / sizeof(float);
-  using Doubles = typename DoublesOf<V>::type;
+  constexpr size_t kLanes = sizeof(D) / sizeof(double);
+  using F = typename FloatsOf<D>::type;
   // No helper functions taking or returning vectors: their ABI would differ between targets.
   const float* tile = block.panels + a / kPanel * block.rows * kPanel + a % kPanel;
   const float* panel = block.panels + b / kPanel * block.rows * kPanel + (c - b);
   for (size_t first = 0; first < block.rows; first += kRunRows) {
     const size_t end = std::min(block.rows, first + kRunRows);
-    V low[kRows] = {}, high[kRows] = {};
+    D low[kRows] = {}, high[kRows] = {};
     for (size_t i = first; i < end; ++i, tile += kPanel, panel += kPanel) {
-      V row_low, row_high;
-      std::memcpy(&row_low, panel, sizeof(V));
-      std::memcpy(&row_high, panel + kLanes, sizeof(V));
+      F floats_low, floats_high;
+      std::memcpy(&floats_low, panel, sizeof(F));
+      std::memcpy(&floats_high, panel + kLanes, sizeof(F));
+      const D row_low = __builtin_convertvector(floats_low, D), row_high = __builtin_convertvector(floats_high, D);
       for (int r = 0; r < kRows; ++r) {
-        const V x = tile[r] - V{};  // a broadcast (x - 0 is x, so the compiler drops the subtraction)
+        const D x = double(tile[r]) - D{};  // a broadcast (x - 0 is x, so the compiler drops the subtraction)
         low[r] = low[r] + x * row_low;
         high[r] = high[r] + x * row_high;
       }
     }
     for (int r = 0; r < kRows; ++r) {
       double* out = sums + (a + size_t(r)) * stride + c;
-      Doubles sum_low, sum_high;
-      std::memcpy(&sum_low, out, sizeof(Doubles));
-      std::memcpy(&sum_high, out + kLanes, sizeof(Doubles));
-      sum_low = sum_low + __builtin_convertvector(low[r], Doubles);
-      sum_high = sum_high + __builtin_convertvector(high[r], Doubles);
-      std::memcpy(out, &sum_low, sizeof(Doubles));
-      std::memcpy(out + kLanes, &sum_high, sizeof(Doubles));
+      D sum_low, sum_high;
+      std::memcpy(&sum_low, out, sizeof(D));
+      std::memcpy(&sum_high, out + kLanes, sizeof(D));
+      sum_low = sum_low + low[r];
+      sum_high = sum_high + high[r];
+      std::memcpy(out, &sum_low, sizeof(D));
+      std::memcpy(out + kLanes, &sum_high, sizeof(D));
     }
   }
 }
 
 // The panel of columns [b, b + kPanel): every tile that holds an entry (a, c) with a <= c. Its
 // tiles sweep the block's rows one after another: the panel's rows (up to 256 kB) stay in L2.
-template <class V, int kRows>
+template <class D, int kRows>
 [[gnu::always_inline]] inline void add_panel(const PackedBlock& block, size_t b, double* sums, size_t stride) {
-  constexpr size_t kTileColumns = 2 * sizeof(V) / sizeof(float);
+  constexpr size_t kTileColumns = 2 * sizeof(D) / sizeof(double);
   static_assert(kPanel % kTileColumns == 0 && kPanel % kRows == 0, "tiles divide the panel");
   for (size_t c = b; c < b + kPanel; c += kTileColumns)
-    for (size_t a = 0; a < c + kTileColumns; a += size_t(kRows)) add_tile<V, kRows>(block, a, b, c, sums, stride);
+    for (size_t a = 0; a < c + kTileColumns; a += size_t(kRows)) add_tile<D, kRows>(block, a, b, c, sums, stride);
 }
 
 using PanelFunction = void (*)(const PackedBlock&, size_t, double*, size_t);
 
 void add_panel_portable(const PackedBlock& block, size_t b, double* sums, size_t stride) {
-  add_panel<Vector4, 4>(block, b, sums, stride);
+  add_panel<Doubles2, 4>(block, b, sums, stride);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
 [[gnu::target("avx2"), gnu::flatten]] void add_panel_avx2(const PackedBlock& block, size_t b, double* sums,
                                                           size_t stride) {
-  add_panel<Vector8, 4>(block, b, sums, stride);
+  add_panel<Doubles4, 4>(block, b, sums, stride);
 }
 [[gnu::target("avx512f"), gnu::flatten]] void add_panel_avx512(const PackedBlock& block, size_t b, double* sums,
                                                                size_t stride) {
-  add_panel<Vector16, 8>(block, b, sums, stride);
+  add_panel<Doubles8, 8>(block, b, sums, stride);
 }
 #endif
 

@@ -1,16 +1,16 @@
 // column_products: M^T M of a float matrix, the PCA's covariance (or Gram) matrix, computed the
 // same bit for bit on every processor.
 //
-// Every entry is a plain sum in float over each run of kRunRows consecutive rows, row by row (a
-// product, then a sum, each rounded: no fused multiply-add), and the runs' sums are added in
-// double in row order. Only the order of those operations defines the result, so the AVX-512,
-// AVX2 and portable loops, which run the same operations per entry in vectors of different
-// widths, agree exactly, whatever the thread count. Runs short enough keep the float rounding
-// (about sqrt(kRunRows) ulps) below what a PCA needs at tight targets: with runs of 2,048 rows,
-// chicken's 124 components left 2.3 times the error budget of KG 0.02 % unexplained. Eigen's
-// products gave a result that depended on the processor (see docs/design.md, "The same file on
-// every machine") and ran baseline SSE2 code: the covariance of 36,000 x 1,200 trajectories took
-// 2.9 s on two cores.
+// Every entry is a sum in double of the exact products (a float times a float fits a double's
+// mantissa) over each run of kRunRows consecutive rows, row by row (no fused multiply-add), and
+// the runs' sums are added in row order. Only the order of those operations defines the result,
+// so the AVX-512, AVX2 and portable loops, which run the same operations per entry in vectors of
+// different widths, agree exactly, whatever the thread count. Sums in float (the first versions)
+// left a floor the PCA could not resolve below: eigenvalues under about 1e-7 of the largest were
+// noise, so the built-in sample could not be cooked below KG 0.0107 %, Fox's walk below 0.007 %
+// (now 0.0002 % and 0.001 %). Eigen's products gave a result that depended on the processor (see
+// docs/design.md, "The same file on every machine") and ran baseline SSE2 code: the covariance of
+// 36,000 x 1,200 trajectories took 2.9 s on two cores.
 #pragma once
 
 #include <Eigen/Core>

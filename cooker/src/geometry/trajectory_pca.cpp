@@ -249,14 +249,14 @@ TrajectoryPca compute_trajectory_pca(const SegmentFrames& frames, uint32_t max_c
   pca.directions = orthonormal_columns(std::move(directions));
   const Eigen::Index K = pca.directions.cols();
 
-  // Projections, in row blocks (each block's GEMM is the same whatever the thread count).
+  // Projections in double (in float, their rounding was a floor under tight targets), in row
+  // blocks (each block's GEMM is the same whatever the thread count).
   pca.projections.resize(V, K);
-  const Eigen::MatrixXf directions_f = pca.directions.cast<float>();
   const Eigen::Index blocks = (Eigen::Index(V) + kBlockRows - 1) / kBlockRows;
   parallel_for(size_t(blocks), threads, [&](size_t b) {
     const Eigen::Index begin = Eigen::Index(b) * kBlockRows;
     const Eigen::Index size = std::min(kBlockRows, Eigen::Index(V) - begin);
-    pca.projections.middleRows(begin, size) = (x.middleRows(begin, size) * directions_f).cast<double>();
+    pca.projections.middleRows(begin, size) = x.middleRows(begin, size).cast<double>() * pca.directions;
   });
   pca.energy.resize(size_t(K));
   for (Eigen::Index k = 0; k < K; ++k) pca.energy[size_t(k)] = pca.projections.col(k).squaredNorm();
