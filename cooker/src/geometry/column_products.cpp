@@ -14,7 +14,7 @@ namespace coddyac::cooker::geometry_detail {
 
 namespace {
 
-constexpr size_t kPanel = 32;         // output columns per work item: two AVX-512 vectors
+constexpr size_t kPanel = 32;         // output columns per work item: two AVX-512 tiles wide
 constexpr size_t kPackedRows = 2048;  // rows packed at a time
 
 // Double vectors of 2, 4 and 8 lanes, and the float vectors their lanes are loaded from.
