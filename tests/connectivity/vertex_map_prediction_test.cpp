@@ -1,6 +1,7 @@
 // The vertex map's candidates (runtime/src/connectivity/vertex_map_prediction.h) against their
-// definitions written out plainly. Version 6: the frontier of the walk (below). Version 5: for d = 1 .. kMapMaxDistance, every reference + d, then every
-// reference - d, skipping indices out of range, used, or offered before. The decoder's scan skips
+// definitions written out plainly. Version 6: the frontier of the walk (below). Version 5: for
+// d = 1 .. kMapMaxDistance, every reference + d, then every reference - d, skipping indices out
+// of range, used, or offered before. The decoder's scan skips
 // the indices other references offered first by arithmetic on their gaps; this checks that
 // arithmetic on random reference sets (repeats, neighbours one or two apart, the range's ends).
 #include "connectivity/vertex_map_prediction.h"

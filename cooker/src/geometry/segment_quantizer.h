@@ -184,8 +184,9 @@ ErrorTerms refit_to_quantized_basis(const TrajectoryPca& pca, const QuantizedBas
 // of the basis's new rounding. The errors (|Y - Z W|^2 from Z^T Z and Z^T Y, plus the energy
 // beyond the first K components) are exact but for two small terms: the data beyond the first K
 // components is taken as orthogonal to the coefficients (measured: 2e-4 of the error), and the
-// decoder's smoothing weights, which depend on the basis, as those of `basis` (1e-5). Costs one
-// V x (K + 1) x (2K + 1) product. nullopt when the values leave the coder's range.
+// decoder's smoothing weights, which depend on the basis, as those of `basis` (1e-5). Costs a
+// rank-(K + 1) update over V rows (Z^T Z) and a V x (K + 1) x K product (Z^T P). nullopt when the
+// values leave the coder's range.
 struct RefittedBasis {
   QuantizedBasis basis;
   double error = 0.0;         // the squared error with `basis` refitted

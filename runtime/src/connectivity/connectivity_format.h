@@ -147,7 +147,6 @@ class ResidualModel {
   entropy::BitModel mantissa_[32][1u << kModelledBits];
 };
 
-// All models of one stream, in one place so that encoder and decoder cannot drift apart.
 // The input index step of the version 6 walk (vertex_map_prediction.h): 1, the next input
 // vertex, almost always; 0, another copy of the same input vertex (where the mesh was cut); 2 or
 // more where input vertices in no output triangle are passed over.
@@ -171,6 +170,7 @@ class InputStepModel {
   entropy::UnsignedModel skip_;
 };
 
+// All models of one stream, in one place so that encoder and decoder cannot drift apart.
 struct StreamModels {
   ClersModel clers;
   entropy::BitModel traverse_start;  // a run goes on past its start triangle
