@@ -7,6 +7,8 @@
 #include "streaming/synthetic_source.h"
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 
 namespace coddyac {
 namespace {
@@ -68,6 +70,40 @@ TEST(ClipTiming, WindowFollowsDirectionAndWraps) {
   EXPECT_EQ(segments_in_window(kLayout, {0, 0.95, 1.0f, true}, 0.0), V({0, 1})) << "the blend partner";
   EXPECT_EQ(segments_in_window(kLayout, {0, 0.0, 1.0f, true}, 1e9), V({0, 1, 2, 3})) << "no duplicates";
   EXPECT_TRUE(segments_in_window(kLayout, {5, 0.0, 1.0f, true}, 1.0).empty());
+  // The next lap starts at this lap's last frame: from frame 38.5, 1.04 s reach frame 9.9 of the
+  // next lap, which blends in segment 1.
+  EXPECT_EQ(segments_in_window(kLayout, {0, 3.85, 1.0f, true}, 1.04), V({3, 0, 1})) << "second segment of the next lap";
+}
+
+// Property: every segment that playback samples within the window (stepped finely through it,
+// in either direction, looping or not) is in segments_in_window's answer, once.
+TEST(ClipTiming, WindowHoldsEverySegmentPlaybackSamples) {
+  const StreamLayout layout = test::make_layout(4, {{10, 3, 7, 1, 10}, {1}, {6, 6}});
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 3000; ++trial) {
+    PlaybackPosition position;
+    position.clip = rng() % 3;
+    position.loop = rng() % 2 == 0;
+    position.speed = float((rng() % 2 ? 1.0 : -1.0) * (0.25 + 2.0 * unit(rng)));
+    position.time_seconds = -5.0 + 15.0 * unit(rng);
+    const double window = 3.0 * unit(rng);
+    const std::vector<uint32_t> wanted = segments_in_window(layout, position, window);
+    std::vector<uint32_t> sorted = wanted;
+    std::sort(sorted.begin(), sorted.end());
+    ASSERT_TRUE(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) << "duplicates";
+    const double played = window * std::fabs(position.speed);
+    const double direction = position.speed < 0.0f ? -1.0 : 1.0;
+    const double start = normalize_clip_time(layout, position.clip, position.time_seconds, position.loop);
+    for (double t = 0.0; t <= played; t += 0.002) {
+      Result<FrameSample> sample = sample_clip(layout, position.clip, start + direction * t, position.loop);
+      ASSERT_TRUE(sample.ok());
+      for (uint32_t segment : {sample->segment0, sample->segment1})
+        ASSERT_TRUE(std::find(wanted.begin(), wanted.end(), segment) != wanted.end())
+            << "clip " << position.clip << " time " << position.time_seconds << " speed " << position.speed << " loop "
+            << position.loop << " window " << window << ": segment " << segment << " played at +" << t << " s";
+    }
+  }
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 
 #include "streaming/synthetic_source.h"
 
+#include <limits>
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 namespace coddyac {
@@ -206,6 +208,88 @@ TEST(Streamer, FailedDecodeIsReportedOnce) {
   EXPECT_FALSE(streamer->peek(1));
   EXPECT_FALSE(streamer->decode_now(1).ok());
   EXPECT_TRUE(streamer->decode_now(0).ok());
+}
+
+TEST(Streamer, SegmentThatCannotFitEvictsNothing) {
+  // Small A, large X, small B; the budget holds X alone, or A and B, but not A and X.
+  auto layout = test::make_layout(10, {{1, 40, 1}});
+  auto source = std::make_shared<SyntheticSource>(layout);
+  StreamerOptions options;
+  options.memory_budget_bytes = layout.decoded_bytes(1) + layout.decoded_bytes(0) / 2;
+  options.prefetch_seconds = 10.0;
+  std::unique_ptr<Streamer> streamer = make_streamer(source, options);
+  ASSERT_TRUE(streamer);
+  PlaybackPosition position{0, 4.1, 1.0f, false};  // the last frame: B alone
+  streamer->set_positions(std::span(&position, 1));
+  ASSERT_TRUE(streamer->wait_idle(10.0));
+  ASSERT_TRUE(streamer->peek(2));
+  position.time_seconds = 0.0;  // wants A, X, B in that order
+  streamer->set_positions(std::span(&position, 1));
+  ASSERT_TRUE(streamer->wait_idle(10.0));
+  EXPECT_TRUE(streamer->peek(0));
+  EXPECT_FALSE(streamer->peek(1)) << "does not fit beside A";
+  EXPECT_TRUE(streamer->peek(2)) << "kept: evicting it would not have made room for X";
+  const Streamer::Stats stats = streamer->stats();
+  EXPECT_EQ(stats.evicted, 0u);
+  EXPECT_GE(stats.over_budget, 1u);
+  EXPECT_EQ(source->decodes(), 2) << "B decoded once";
+  // The same for decode_now: X is handed out, but does not push B out.
+  ASSERT_TRUE(streamer->decode_now(1).ok());
+  EXPECT_TRUE(streamer->peek(0) && streamer->peek(2));
+  EXPECT_FALSE(streamer->peek(1));
+}
+
+TEST(Streamer, WaitIdleWithoutTimeoutWaits) {
+  auto layout = test::make_layout(10, {{5, 5}});
+  auto source = std::make_shared<SyntheticSource>(layout);
+  source->gate(0);
+  std::unique_ptr<Streamer> streamer = make_streamer(source);
+  ASSERT_TRUE(streamer);
+  const PlaybackPosition position{0, 0.0, 1.0f, false};
+  streamer->set_positions(std::span(&position, 1));
+  source->wait_until_blocked(1);
+  std::thread releaser([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    source->ungate_all();
+  });
+  // An infinite (or very long) timeout must wait, not overflow the clock into the past.
+  EXPECT_TRUE(streamer->wait_idle(std::numeric_limits<double>::infinity()));
+  EXPECT_TRUE(streamer->peek(0));
+  EXPECT_TRUE(streamer->wait_idle(1e30));
+  EXPECT_TRUE(streamer->wait_idle(std::numeric_limits<double>::quiet_NaN())) << "idle already";
+  releaser.join();
+}
+
+// A source that throws instead of returning an error.
+class ThrowingSource final : public SegmentSource {
+ public:
+  explicit ThrowingSource(StreamLayout layout) : inner_(std::move(layout)) {}
+  const StreamLayout& layout() const override { return inner_.layout(); }
+  Result<DecodedSegment> decode(uint32_t segment) const override {
+    if (segment == 1) throw std::runtime_error("thrown by the source");
+    return inner_.decode(segment);
+  }
+
+ private:
+  SyntheticSource inner_;
+};
+
+TEST(Streamer, ExceptionFromTheSourceIsAFailedDecode) {
+  auto source = std::make_shared<ThrowingSource>(test::make_layout(10, {{5, 5}}));
+  StreamerOptions options;
+  options.prefetch_seconds = 2.0;
+  std::unique_ptr<Streamer> streamer = make_streamer(source, options);
+  ASSERT_TRUE(streamer);
+  const PlaybackPosition position{0, 0.0, 1.0f, false};
+  streamer->set_positions(std::span(&position, 1));
+  ASSERT_TRUE(streamer->wait_idle(10.0));
+  const Streamer::Stats stats = streamer->stats();
+  EXPECT_EQ(stats.decode_failures, 1u);
+  EXPECT_NE(stats.last_error.find("thrown by the source"), std::string::npos) << stats.last_error;
+  EXPECT_TRUE(streamer->peek(0));
+  Result<std::shared_ptr<const DecodedSegment>> now = streamer->decode_now(1);
+  ASSERT_FALSE(now.ok());
+  EXPECT_EQ(now.error().code, ErrorCode::internal);
 }
 
 TEST(Streamer, RefusesInconsistentLayouts) {

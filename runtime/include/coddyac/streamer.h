@@ -48,7 +48,8 @@ struct StreamLayout {
 
 // A source of decoded segments. layout() must not change after the source is handed to a
 // Streamer. decode() is called from the Streamer's decode thread and from decode_now() callers,
-// possibly at the same time: it must be thread-safe (const and reentrant).
+// possibly at the same time: it must be thread-safe (const and reentrant). An exception it throws
+// is caught and counts as a failed decode (ErrorCode::internal, or out_of_memory for bad_alloc).
 class SegmentSource {
  public:
   virtual ~SegmentSource() = default;
@@ -179,8 +180,9 @@ class Streamer {
   // for tools and for a first frame that must be shown at once.
   Result<std::shared_ptr<const DecodedSegment>> decode_now(uint32_t segment);
 
-  // Blocks until every wanted segment is resident, failed or over budget, or until the timeout.
-  // Returns true when idle. For tools and tests (a game never calls it on the render thread).
+  // Blocks until every wanted segment is resident, failed or over budget, or until the timeout
+  // (seconds; above a year or infinite: no timeout; NaN or negative: none). Returns true when
+  // idle. For tools and tests (a game never calls it on the render thread).
   bool wait_idle(double timeout_seconds);
 
   Stats stats() const;

@@ -96,16 +96,17 @@ std::vector<uint32_t> segments_in_window(const StreamLayout& layout, const Playb
   uint32_t local = sample->segment0 - first;
   if (forward) {
     const double needed_until = x + span + 1.0;  // +1: the blend partner of the last frame
-    double start = double(layout.segments[first + local].first_frame) + layout.segments[first + local].frame_count;
-    while (out.size() < count && start <= needed_until) {
-      if (local + 1 == count) {
-        if (!position.loop) break;
-        local = 0;
-      } else {
-        ++local;
-      }
+    // `next`: where the segment after `local` starts. The next lap's frame 0 is this lap's last
+    // frame (the end time is the start of the next lap), so across a wrap it starts a frame early.
+    double next = double(layout.segments[first + local].first_frame) + layout.segments[first + local].frame_count;
+    while (out.size() < count) {
+      const bool wraps = local + 1 == count;
+      if (wraps && !position.loop) break;
+      if (wraps) next -= 1.0;
+      if (next > needed_until) break;
+      local = wraps ? 0 : local + 1;
       add(first + local);
-      start += layout.segments[first + local].frame_count;
+      next += layout.segments[first + local].frame_count;
     }
   } else {
     const double needed_from = x - span - 1.0;

@@ -1,20 +1,25 @@
 // The Streamer: one decode thread, a priority list of wanted segments, a byte budget and an LRU
 // of unused segments. All shared state is guarded by one mutex that is never held while decoding,
-// so the render thread's acquire() only ever waits for a few bookkeeping instructions.
+// so the render thread's acquire() only ever waits for bookkeeping (at most linear in the number
+// of segments), never for a decode.
 #include <coddyac/streamer.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <exception>
 #include <limits>
 #include <mutex>
+#include <new>
+#include <string>
 #include <thread>
 
 namespace coddyac {
 namespace {
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+constexpr double kLongestTimedWait = 365.0 * 24 * 3600;  // seconds
 
 Result<void> check_layout(const StreamLayout& layout) {
   for (uint32_t c = 0; c < layout.clips.size(); ++c) {
@@ -85,10 +90,16 @@ struct Streamer::State {
   }
 
   // Evicts until `bytes` more fit the budget: unused segments first (least recently used), then
-  // wanted segments ranked after `rank` (furthest in the future first). False if it cannot fit.
+  // wanted segments ranked after `rank` (furthest in the future first). False if it cannot fit,
+  // and then it evicts nothing (a segment that stays out must not cost others their place).
   bool make_room(uint64_t bytes, int32_t rank) {
     const uint64_t budget = options.memory_budget_bytes;
     if (bytes > budget) return false;
+    if (stats.resident_bytes + bytes <= budget) return true;
+    uint64_t evictable = 0;
+    for (uint32_t s = 0; s < slots.size(); ++s)
+      if (slots[s].data && (slots[s].wanted_rank < 0 || slots[s].wanted_rank > rank)) evictable += layout().decoded_bytes(s);
+    if (stats.resident_bytes - evictable + bytes > budget) return false;
     while (stats.resident_bytes + bytes > budget) {
       uint32_t victim = kNone;
       for (uint32_t s = 0; s < slots.size(); ++s) {
@@ -103,7 +114,7 @@ struct Streamer::State {
           if (victim == kNone || slot.wanted_rank > slots[victim].wanted_rank) victim = s;
         }
       }
-      if (victim == kNone) return false;
+      if (victim == kNone) return false;  // not reached: the victims were counted above
       drop(victim);
     }
     return true;
@@ -116,6 +127,20 @@ struct Streamer::State {
     stats.resident_bytes += layout().decoded_bytes(segment);
     stats.resident_segments += 1;
     stats.peak_resident_bytes = std::max(stats.peak_resident_bytes, stats.resident_bytes);
+  }
+
+  // The source's decode(); an exception it throws (a source written with exceptions, or
+  // bad_alloc) becomes an error: one escaping the decode thread would end the process.
+  Result<DecodedSegment> decode_without_throwing(uint32_t segment) const {
+    try {
+      return source->decode(segment);
+    } catch (const std::bad_alloc&) {
+      return make_error(ErrorCode::out_of_memory, "out of memory while decoding");
+    } catch (const std::exception& e) {
+      return make_error(ErrorCode::internal, std::string("the segment source threw: ") + e.what());
+    } catch (...) {
+      return make_error(ErrorCode::internal, "the segment source threw");
+    }
   }
 
   void run() {
@@ -135,9 +160,15 @@ struct Streamer::State {
       }
       in_flight = segment;
       lock.unlock();
-      Result<DecodedSegment> decoded = source->decode(segment);
+      Result<DecodedSegment> decoded = decode_without_throwing(segment);
       std::shared_ptr<const DecodedSegment> data;
-      if (decoded) data = std::make_shared<const DecodedSegment>(std::move(decoded.value()));
+      if (decoded) {
+        try {
+          data = std::make_shared<const DecodedSegment>(std::move(decoded.value()));
+        } catch (const std::bad_alloc&) {
+          decoded = make_error(ErrorCode::out_of_memory, "no memory for the decoded segment");
+        }
+      }
       lock.lock();
       in_flight = kNone;
       if (stop) {
@@ -260,7 +291,7 @@ Result<std::shared_ptr<const DecodedSegment>> Streamer::decode_now(uint32_t segm
   if (segment >= state_->layout().segments.size())
     return make_error(ErrorCode::invalid_argument, "segment " + std::to_string(segment) + " out of range");
   if (std::shared_ptr<const DecodedSegment> resident = acquire(segment)) return resident;
-  Result<DecodedSegment> decoded = state_->source->decode(segment);
+  Result<DecodedSegment> decoded = state_->decode_without_throwing(segment);
   if (!decoded) return decoded.error();
   const StreamLayout& layout = state_->layout();
   if (decoded->vertex_count != layout.vertex_count || decoded->frame_count != layout.segments[segment].frame_count ||
@@ -271,15 +302,26 @@ Result<std::shared_ptr<const DecodedSegment>> Streamer::decode_now(uint32_t segm
   State& s = *state_;
   if (s.slots[segment].data) return s.slots[segment].data;
   const int32_t rank = s.slots[segment].wanted_rank >= 0 ? s.slots[segment].wanted_rank : std::numeric_limits<int32_t>::max();
-  if (s.make_room(layout.decoded_bytes(segment), rank)) s.insert(segment, data);
+  if (s.make_room(layout.decoded_bytes(segment), rank)) {
+    s.insert(segment, data);
+    // make_room may have evicted wanted segments ranked after this one: the thread decodes them
+    // again (asleep, it would not know).
+    s.wake.notify_one();
+  }
   return data;
 }
 
 bool Streamer::wait_idle(double timeout_seconds) {
   std::unique_lock lock(state_->mutex);
   State& s = *state_;
-  const auto timeout = std::chrono::duration<double>(std::max(0.0, timeout_seconds));
-  return s.idle.wait_for(lock, timeout, [&] { return s.stop || (s.in_flight == kNone && s.next_to_decode() == kNone); });
+  auto done = [&] { return s.stop || (s.in_flight == kNone && s.next_to_decode() == kNone); };
+  // Beyond a year (or infinite) waits without a deadline: the conversion of such a duration to
+  // the clock's integer nanoseconds would overflow.
+  if (timeout_seconds > kLongestTimedWait) {
+    s.idle.wait(lock, done);
+    return true;
+  }
+  return s.idle.wait_for(lock, std::chrono::duration<double>(std::max(0.0, timeout_seconds)), done);  // NaN: 0
 }
 
 Streamer::Stats Streamer::stats() const {
