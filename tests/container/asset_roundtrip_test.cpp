@@ -18,6 +18,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sys/stat.h>
+
 namespace coddyac {
 namespace {
 
@@ -227,6 +229,12 @@ TEST(AssetRoundTrip, MappedFileMatchesMemory) {
   EXPECT_EQ(segment->coefficients, memory_segment->coefficients);
   EXPECT_EQ(segment->basis, memory_segment->basis);
   EXPECT_FALSE(Asset::open_file((dir / "missing.cmp").string()).ok());
+  // A FIFO is refused at once (opening it for reading must not wait for a writer).
+  const std::filesystem::path fifo = dir / "fifo.cmp";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto from_fifo = Asset::open_file(fifo.string());
+  ASSERT_FALSE(from_fifo.ok());
+  EXPECT_NE(from_fifo.error().message.find("not a regular file"), std::string::npos) << from_fifo.error().message;
   std::filesystem::remove_all(dir);
 }
 

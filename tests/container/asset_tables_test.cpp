@@ -218,6 +218,55 @@ TEST(AssetTables, BillionsOfVerticesRefusedWithoutAllocating) {
   EXPECT_LT(g_largest_allocation.load(), size_t(1) << 20);
 }
 
+// Property: the MESH limit error names the count that is over it.
+TEST(AssetTables, MeshLimitNamesTheCountOverIt) {
+  format::MeshCounts counts;
+  counts.source_vertex_count = counts.render_vertex_count = counts.vertex_count = 100;
+  counts.triangle_count = 100;
+  counts.clip_count = counts.segment_count = counts.material_count = 1;
+  counts.render_vertex_count = 1u << 25;
+  auto asset = Asset::open_memory(container_with_mesh(counts));
+  ASSERT_FALSE(asset.ok());
+  EXPECT_EQ(asset.error().code, ErrorCode::limit_exceeded);
+  EXPECT_NE(asset.error().message.find(std::to_string(1u << 25) + " render vertices"), std::string::npos)
+      << asset.error().message;
+}
+
+// Property: a chunk with bytes beyond its tables, a singleton chunk with a non-zero index, a name
+// over the format's limit and an image of another MIME type are refused, each with its reason.
+TEST(AssetTables, TablesMustEndWhereTheirChunkEnds) {
+  format::MeshCounts counts;
+  counts.source_vertex_count = counts.render_vertex_count = counts.vertex_count = 10;
+  counts.clip_count = counts.segment_count = counts.material_count = 1;
+  std::vector<uint8_t> mesh = format::write_mesh_counts(counts);
+  mesh.push_back(0);
+  auto longer = format::read_mesh_counts(mesh, AssetLimits{});
+  ASSERT_FALSE(longer.ok());
+  EXPECT_EQ(longer.error().code, ErrorCode::corrupt);
+
+  cooker::ContainerWriter writer;
+  writer.add_chunk(format::kChunkMesh, 3, format::write_mesh_counts(counts), true);
+  auto indexed = Asset::open_memory(writer.finish());
+  ASSERT_FALSE(indexed.ok());
+  EXPECT_NE(indexed.error().message.find("index is not 0"), std::string::npos) << indexed.error().message;
+
+  Image image{std::string(format::kMaxNameLength + 1, 'n'), "image/png", {1, 2, 3}};
+  auto long_name = format::read_image(format::write_image(image));
+  ASSERT_FALSE(long_name.ok());
+  EXPECT_EQ(long_name.error().code, ErrorCode::corrupt);
+  EXPECT_NE(long_name.error().message.find("longer than"), std::string::npos) << long_name.error().message;
+  image.name = "ok";
+  ASSERT_TRUE(format::read_image(format::write_image(image)).ok());
+  image.mime_type = "application/x-other";
+  auto other_type = format::read_image(format::write_image(image));
+  ASSERT_FALSE(other_type.ok());
+  EXPECT_EQ(other_type.error().code, ErrorCode::unsupported);
+  image.mime_type = "image/jpeg";
+  std::vector<uint8_t> trailing = format::write_image(image);
+  trailing.push_back(0);
+  EXPECT_FALSE(format::read_image(trailing).ok());
+}
+
 // Property: a critical chunk of an unknown type makes the file unsupported; a non-critical one is
 // skipped (the file is then judged on its other chunks, here: missing TOPO).
 TEST(AssetTables, UnknownChunksSkippedUnlessCritical) {

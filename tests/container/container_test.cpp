@@ -98,6 +98,36 @@ TEST(Container, HugeChunkCountRefused) {
   EXPECT_EQ(view.error().code, ErrorCode::truncated);
 }
 
+// Property: empty chunks are accepted wherever they sit in the table (the writer puts an empty
+// chunk at the offset of the chunk after it; the reader's sort must not put that chunk first).
+TEST(Container, ManyEmptyChunksBesideOthers) {
+  for (int pairs : {1, 8, 16, 40}) {
+    cooker::ContainerWriter writer;
+    for (int i = 0; i < pairs; ++i) {
+      writer.add_chunk({'X', 'T', 'R', 'A'}, uint32_t(i), {});
+      writer.add_chunk(format::kChunkGeometry, uint32_t(i), text_bytes("ten bytes!"));
+    }
+    std::vector<uint8_t> file = writer.finish();
+    auto view = format::parse_container(file);
+    ASSERT_TRUE(view.ok()) << pairs << " pairs: " << view.error().describe();
+    EXPECT_EQ(view->chunks.size(), size_t(2 * pairs));
+  }
+}
+
+// Property: the header's flags and reserved bytes are zero in this version (refused otherwise,
+// even under a valid checksum).
+TEST(Container, NonZeroHeaderFlagsOrReservedBytesRefused) {
+  for (size_t offset : {44u, 48u, 59u}) {
+    std::vector<uint8_t> file = small_container();
+    file[offset] = 1;
+    uint32_t header_crc = format::crc32c(std::span(file).first(60));
+    std::memcpy(file.data() + 60, &header_crc, 4);
+    auto view = format::parse_container(file);
+    ASSERT_FALSE(view.ok()) << offset;
+    EXPECT_EQ(view.error().code, ErrorCode::corrupt);
+  }
+}
+
 // Property: a future version is reported as unsupported, not as damage.
 TEST(Container, FutureVersionUnsupported) {
   std::vector<uint8_t> file = small_container();

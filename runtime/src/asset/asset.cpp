@@ -73,6 +73,7 @@ Result<void> parse(Asset::Impl& impl) {
     auto it = by_type.find(type);
     if (it == by_type.end()) return corrupt("no " + format::chunk_type_name(type) + " chunk");
     if (it->second.size() != 1) return corrupt("more than one " + format::chunk_type_name(type) + " chunk");
+    if (it->second.front()->index != 0) return corrupt(format::chunk_type_name(type) + " chunk index is not 0");
     return *it->second.front();
   };
   auto indexed = [&](const format::ChunkType& type, uint32_t count, std::vector<ChunkEntry>& out) -> Result<void> {

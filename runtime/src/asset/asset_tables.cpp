@@ -14,6 +14,12 @@ Error corrupt(std::string message) { return make_error(ErrorCode::corrupt, std::
 
 bool finite(float value) { return std::isfinite(value); }
 
+// Why reading a table failed: a string over its limit, or the chunk ending before the table does.
+Error table_error(const ByteReader& r, const char* chunk, const char* strings, const char* where) {
+  if (r.string_too_long()) return corrupt(std::string(chunk) + ": " + strings + " is longer than the format allows");
+  return make_error(ErrorCode::truncated, std::string(chunk) + " chunk ends inside " + where);
+}
+
 // Appends a u32 length and a coded stream.
 void append_stream(ByteWriter& writer, const std::vector<uint8_t>& stream) {
   writer.u32(uint32_t(stream.size()));
@@ -74,12 +80,15 @@ Result<MeshCounts> read_mesh_counts(std::span<const uint8_t> bytes, const AssetL
   c.image_count = r.u32();
   c.flags = r.u32();
   if (r.failed()) return make_error(ErrorCode::truncated, "MESH chunk is too short");
+  if (r.remaining() != 0) return corrupt("MESH: " + std::to_string(bytes.size()) + " bytes, 36 expected");
   if (c.vertex_count == 0) return corrupt("MESH: no vertices");
-  if (c.source_vertex_count > limits.max_vertices || c.render_vertex_count > limits.max_vertices ||
-      c.vertex_count > limits.max_vertices) {
-    return make_error(ErrorCode::limit_exceeded, "MESH: " + std::to_string(c.source_vertex_count) +
-                                                     " source vertices, more than the limit of " +
-                                                     std::to_string(limits.max_vertices));
+  for (const auto& [count, space] : {std::pair{c.source_vertex_count, "source"}, std::pair{c.render_vertex_count, "render"},
+                                     std::pair{c.vertex_count, "welded"}}) {
+    if (count > limits.max_vertices) {
+      return make_error(ErrorCode::limit_exceeded, "MESH: " + std::to_string(count) + " " + space +
+                                                       " vertices, more than the limit of " +
+                                                       std::to_string(limits.max_vertices));
+    }
   }
   if (c.triangle_count > limits.max_triangles) {
     return make_error(ErrorCode::limit_exceeded, "MESH: " + std::to_string(c.triangle_count) +
@@ -151,7 +160,8 @@ Result<ClipTable> read_clip_table(std::span<const uint8_t> bytes, const MeshCoun
     segment.frame_count = r.u32();
     segment.basis_count = r.u32();
   }
-  if (r.failed()) return make_error(ErrorCode::truncated, "CLIP chunk ends inside its tables");
+  if (r.failed()) return table_error(r, "CLIP", "a clip name", "its tables");
+  if (r.remaining() != 0) return corrupt("CLIP: " + std::to_string(r.remaining()) + " bytes after its tables");
 
   // Segments are stored clip after clip and cover each clip's frames in order, without gaps.
   uint32_t next_segment = 0;
@@ -254,6 +264,7 @@ Result<std::vector<uint32_t>> read_source_map(std::span<const uint8_t> bytes, co
   uint32_t stream_size = r.u32();
   std::span<const uint8_t> stream = r.bytes(stream_size);
   if (r.failed()) return make_error(ErrorCode::truncated, "SMAP chunk is too short");
+  if (r.remaining() != 0) return corrupt("SMAP: " + std::to_string(r.remaining()) + " bytes after its stream");
   if (count != counts.source_vertex_count) return corrupt("SMAP: source vertex count differs from MESH");
   return decode_first_appearance_map(stream, count, counts.render_vertex_count, "SMAP");
 }
@@ -321,6 +332,7 @@ Result<RenderAttributes> read_render_attributes(std::span<const uint8_t> bytes, 
   uint32_t corner_size = r.u32();
   std::span<const uint8_t> corner_stream = r.bytes(corner_size);
   if (r.failed()) return make_error(ErrorCode::truncated, "RATR chunk ends inside its streams");
+  if (r.remaining() != 0) return corrupt("RATR: " + std::to_string(r.remaining()) + " bytes after its streams");
 
   auto map = decode_first_appearance_map(map_stream, render_count, counts.vertex_count, "RATR");
   if (!map) return map.error();
@@ -405,7 +417,8 @@ Result<MaterialTable> read_materials(std::span<const uint8_t> bytes, const MeshC
   uint32_t triangle_count = r.u32();
   uint32_t stream_size = r.u32();
   std::span<const uint8_t> stream = r.bytes(stream_size);
-  if (r.failed()) return make_error(ErrorCode::truncated, "MATL chunk ends inside its tables");
+  if (r.failed()) return table_error(r, "MATL", "a material name", "its tables");
+  if (r.remaining() != 0) return corrupt("MATL: " + std::to_string(r.remaining()) + " bytes after its tables");
   if (triangle_count != counts.triangle_count) return corrupt("MATL: triangle count differs from MESH");
   table.triangle_material.assign(triangle_count, 0);
   if (material_count > 1) {
@@ -440,7 +453,10 @@ Result<Image> read_image(std::span<const uint8_t> bytes) {
   image.mime_type = r.string(256);
   uint64_t size = r.u64();
   std::span<const uint8_t> encoded = r.bytes(size);
-  if (r.failed()) return make_error(ErrorCode::truncated, "IMAG chunk ends inside the image");
+  if (r.failed()) return table_error(r, "IMAG", "the image name or MIME type", "the image");
+  if (r.remaining() != 0) return corrupt("IMAG: " + std::to_string(r.remaining()) + " bytes after the image");
+  if (image.mime_type != "image/png" && image.mime_type != "image/jpeg")
+    return make_error(ErrorCode::unsupported, "IMAG: MIME type '" + image.mime_type.substr(0, 64) + "' (image/png or image/jpeg)");
   image.encoded.assign(encoded.begin(), encoded.end());
   return image;
 }

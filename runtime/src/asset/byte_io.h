@@ -20,6 +20,8 @@ class ByteReader {
   size_t position() const { return position_; }
   size_t remaining() const { return bytes_.size() - position_; }
   bool failed() const { return failed_; }
+  // Whether a string() failed for its length limit (not for the bytes left).
+  bool string_too_long() const { return string_too_long_; }
 
   uint32_t u32() { return uint32_t(little_endian(4)); }
   uint64_t u64() { return little_endian(8); }
@@ -40,7 +42,7 @@ class ByteReader {
   std::string string(uint32_t max_length) {
     uint32_t length = u32();
     if (length > max_length) {
-      failed_ = true;
+      failed_ = string_too_long_ = true;
       return {};
     }
     std::span<const uint8_t> b = bytes(length);
@@ -64,6 +66,7 @@ class ByteReader {
   std::span<const uint8_t> bytes_;
   size_t position_ = 0;
   bool failed_ = false;
+  bool string_too_long_ = false;
 };
 
 class ByteWriter {

@@ -41,8 +41,8 @@ Result<ContainerView> parse_container(std::span<const uint8_t> bytes, bool verif
   uint64_t toc_offset = header.u64();
   uint64_t file_size = header.u64();
   uint32_t toc_checksum = header.u32();
-  header.u32();  // flags: none defined yet
-  header.bytes(12);
+  const uint32_t header_flags = header.u32();  // none defined yet
+  const std::span<const uint8_t> reserved = header.bytes(12);
   uint32_t header_checksum = header.u32();
 
   if (crc32c(bytes.first(kHeaderSize - 4)) != header_checksum) {
@@ -52,6 +52,9 @@ Result<ContainerView> parse_container(std::span<const uint8_t> bytes, bool verif
     return make_error(ErrorCode::unsupported, "format version " + std::to_string(version) + " (this reader reads " +
                                                   std::to_string(kOldestReadVersion) + " to " +
                                                   std::to_string(kVersion) + "; cook the asset again)");
+  }
+  if (header_flags != 0 || std::any_of(reserved.begin(), reserved.end(), [](uint8_t b) { return b != 0; })) {
+    return make_error(ErrorCode::corrupt, "header flags or reserved bytes are not zero");
   }
   if (header_size != kHeaderSize || alignment != kChunkAlignment) {
     return make_error(ErrorCode::corrupt, "header size or alignment is not what this version defines");
@@ -94,8 +97,11 @@ Result<ContainerView> parse_container(std::span<const uint8_t> bytes, bool verif
   std::vector<const ChunkEntry*> by_offset;
   by_offset.reserve(view.chunks.size());
   for (const ChunkEntry& chunk : view.chunks) by_offset.push_back(&chunk);
-  std::sort(by_offset.begin(), by_offset.end(),
-            [](const ChunkEntry* a, const ChunkEntry* b) { return a->offset < b->offset; });
+  // By offset, then size: an empty chunk shares its offset with the chunk after it (the writer
+  // puts it there), and must sort before it whatever the table's order.
+  std::sort(by_offset.begin(), by_offset.end(), [](const ChunkEntry* a, const ChunkEntry* b) {
+    return a->offset != b->offset ? a->offset < b->offset : a->size < b->size;
+  });
   for (size_t i = 1; i < by_offset.size(); ++i) {
     if (by_offset[i - 1]->offset + by_offset[i - 1]->size > by_offset[i]->offset) {
       return make_error(ErrorCode::corrupt, "chunks overlap");
