@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -189,7 +190,27 @@ bool ends_with(const std::string& text, const char* suffix) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Outputs that would overwrite the input (the glTF, or a frame of the OBJ folder) or each other.
+std::string output_conflict(const Arguments& a) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path input = fs::weakly_canonical(a.input, error);
+  std::vector<std::pair<const char*, fs::path>> outputs;
+  for (const auto& [option, path] : {std::pair{"-o", &a.output}, std::pair{"--dump-frames", &a.dump_frames},
+                                     std::pair{"--stats", &a.stats}}) {
+    if (path->empty()) continue;
+    const fs::path resolved = fs::weakly_canonical(*path, error);
+    if (resolved == input) return std::string(option) + " would overwrite the input";
+    if (resolved.parent_path() == input && ends_with(resolved.string(), ".obj"))
+      return std::string(option) + " would write a frame into the input folder";
+    for (const auto& [other, other_path] : outputs)
+      if (resolved == other_path) return std::string(option) + " and " + other + " name the same file";
+    outputs.emplace_back(option, resolved);
+  }
+  return {};
+}
+
+int run(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "-h") == 0 || std::strcmp(argv[i], "--help") == 0) {
       std::fputs(kUsage, stdout);
@@ -200,6 +221,7 @@ int main(int argc, char** argv) {
   if (std::string problem = parse_arguments(argc, argv, a); !problem.empty()) {
     return tools::usage_error(kTool, problem, kUsage);
   }
+  if (std::string problem = output_conflict(a); !problem.empty()) return tools::usage_error(kTool, problem, kUsage);
   auto start = std::chrono::steady_clock::now();
   tools::ProgressBar bar(!a.quiet);
 
@@ -248,24 +270,21 @@ int main(int argc, char** argv) {
   if (!cooked) return tools::fail(kTool, cooked.error().message);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  if (auto written = cooker::write_file_atomically(a.output, cooked->bytes); !written) {
-    return tools::fail(kTool, written.error().message);
-  }
+  // Every output staged before any is renamed into place: a failure leaves none of them new.
+  cooker::StagedFiles outputs;
+  if (auto staged = outputs.stage(a.output, cooked->bytes); !staged) return tools::fail(kTool, staged.error().message);
   if (!a.dump_frames.empty()) {
     const std::vector<float>& p = animation->positions;
     std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(p.data()), p.size() * sizeof(float));
     static_assert(std::endian::native == std::endian::little, "frame dumps are written in native (little-endian) order");
-    if (auto written = cooker::write_file_atomically(a.dump_frames, bytes); !written) {
-      return tools::fail(kTool, written.error().message);
-    }
+    if (auto staged = outputs.stage(a.dump_frames, bytes); !staged) return tools::fail(kTool, staged.error().message);
   }
   if (!a.stats.empty()) {
     std::string json = stats_json(cooked->stats, seconds, a);
     std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(json.data()), json.size());
-    if (auto written = cooker::write_file_atomically(a.stats, bytes); !written) {
-      return tools::fail(kTool, written.error().message);
-    }
+    if (auto staged = outputs.stage(a.stats, bytes); !staged) return tools::fail(kTool, staged.error().message);
   }
+  if (auto committed = outputs.commit(); !committed) return tools::fail(kTool, committed.error().message);
   if (!a.quiet && !a.have_bases && cooked->stats.kg_error_percent > a.error) {
     // The file is the closest the cooker gets (every basis, the finest steps it tries); say so
     // rather than let a build believe the target was met.
@@ -283,4 +302,13 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(s.bytes_total), s.bits_per_frame_vertex, s.kg_error_percent, seconds);
   }
   return tools::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    // Every importer and encoder reports the allocations it can foresee; this is the rest.
+    return tools::fail(kTool, "out of memory");
+  }
 }

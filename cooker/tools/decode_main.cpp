@@ -9,6 +9,8 @@
 #include <bit>
 #include <cstdio>
 #include <cstring>
+#include <new>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -24,8 +26,8 @@ constexpr const char* kUsage =
     "  --fp16             with --gpu: half-precision coefficients and basis on the GPU\n"
     "  --validate         with --gpu: enable the Vulkan validation layer; any message is an error\n"
     "  --frames OUT.f32   float32 little-endian, frames x source vertices x 3 (as coddyac-cook --dump-frames)\n"
-    "  --obj DIR          one OBJ per frame (DIR/0000.obj ...; with several clips DIR/<clip>/0000.obj ...),\n"
-    "                     triangles over source vertex indices\n"
+    "  --obj DIR          one OBJ per frame (DIR/0000.obj ...; with several clips DIR/<clip>/0000.obj ...,\n"
+    "                     _clip<index> added to a name another clip took), triangles over source vertex indices\n"
     "  A damaged or truncated file is an error (exit status 1) and nothing is written.\n";
 
 // A file or folder name from a clip name: letters, digits, '-', '_' and '.'; others become '_'.
@@ -41,7 +43,7 @@ std::string safe_name(const std::string& name, uint32_t index) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string input, clip_arg, frames_path, obj_dir;
   bool have_clip = false, use_gpu = false;
   tools::GpuReconstructorOptions gpu_options;
@@ -135,10 +137,16 @@ int main(int argc, char** argv) {
   auto staging = cooker::StagingDirectory::create(obj_dir);
   if (!staging) return tools::fail(kTool, staging.error().message);
   std::vector<float> positions(size_t(S) * 3);
+  std::set<std::string> folders;  // clips whose names map to one folder get their index added
   for (uint32_t c : clips) {
     auto frames = reconstruct(*asset, *topology, c);
     if (!frames) return tools::fail(kTool, input + ": " + frames.error().describe());
-    std::string folder = clips.size() > 1 ? safe_name(asset->clips()[c].name, c) + "/" : "";
+    std::string folder;
+    if (clips.size() > 1) {
+      folder = safe_name(asset->clips()[c].name, c);
+      while (!folders.insert(folder).second) folder += "_clip" + std::to_string(c);
+      folder += "/";
+    }
     for (uint32_t f = 0; f < asset->clips()[c].frame_count; ++f) {
       const float* welded = frames->data() + size_t(f) * V * 3;
       for (uint32_t s = 0; s < S; ++s) std::memcpy(positions.data() + size_t(s) * 3, welded + size_t(source_vertex_of(s)) * 3, 12);
@@ -151,4 +159,12 @@ int main(int argc, char** argv) {
   }
   if (auto committed = staging->commit(); !committed) return tools::fail(kTool, committed.error().message);
   return tools::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    return tools::fail(kTool, "out of memory");
+  }
 }

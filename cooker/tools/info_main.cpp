@@ -4,6 +4,7 @@
 #include "tool_support.h"
 
 #include <cstdio>
+#include <new>
 #include <string>
 
 namespace {
@@ -84,7 +85,7 @@ void print_text(const std::string& path, const Asset& a) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string input;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
@@ -109,4 +110,12 @@ int main(int argc, char** argv) {
     print_text(input, *asset);
   }
   return tools::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    return tools::fail(kTool, "out of memory");
+  }
 }

@@ -58,9 +58,28 @@ class ProgressBar {
   bool drawn_ = false;
 };
 
+// The length of the well-formed UTF-8 sequence at text[i], or 0 (RFC 3629: no overlong forms,
+// no surrogates, nothing above U+10FFFF).
+inline size_t utf8_sequence_length(std::string_view text, size_t i) {
+  const uint8_t lead = uint8_t(text[i]);
+  if (lead < 0x80) return 1;
+  size_t length = lead >= 0xC2 && lead <= 0xDF ? 2 : lead >= 0xE0 && lead <= 0xEF ? 3 : lead >= 0xF0 && lead <= 0xF4 ? 4 : 0;
+  if (length == 0 || i + length > text.size()) return 0;
+  const uint8_t second = uint8_t(text[i + 1]);
+  const uint8_t low = lead == 0xE0 ? 0xA0 : lead == 0xF0 ? 0x90 : 0x80;
+  const uint8_t high = lead == 0xED ? 0x9F : lead == 0xF4 ? 0x8F : 0xBF;
+  if (second < low || second > high) return 0;
+  for (size_t k = 2; k < length; ++k)
+    if ((uint8_t(text[i + k]) & 0xC0) != 0x80) return 0;
+  return length;
+}
+
+// A JSON string; bytes that are not UTF-8 (a clip or file name can be anything) become U+FFFD,
+// so that the output is always valid JSON.
 inline std::string json_string(std::string_view text) {
   std::string out = "\"";
-  for (char c : text) {
+  for (size_t i = 0; i < text.size();) {
+    const char c = text[i];
     switch (c) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
@@ -71,10 +90,15 @@ inline std::string json_string(std::string_view text) {
           char buffer[8];
           std::snprintf(buffer, sizeof buffer, "\\u%04x", unsigned(uint8_t(c)));
           out += buffer;
+        } else if (const size_t length = utf8_sequence_length(text, i); length == 0) {
+          out += "\\ufffd";
         } else {
-          out += c;
+          out.append(text.substr(i, length));
+          i += length;
+          continue;
         }
     }
+    ++i;
   }
   return out + "\"";
 }

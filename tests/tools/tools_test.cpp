@@ -4,6 +4,9 @@
 // is byte-identical for any thread count, and bad input fails with status 1 leaving no output.
 #include "common/test_assets.h"
 
+#include <coddyac/cooker/container_writer.h>
+#include <coddyac/cooker/cook.h>
+#include <coddyac/cooker/obj_import.h>
 #include <coddyac/cooker/sample_animation.h>
 
 #include <gtest/gtest.h>
@@ -355,6 +358,97 @@ TEST_F(ToolsTest, BadInputFailsWithoutOutput) {
   EXPECT_EQ(run(CODDYAC_DECODE_TOOL, {}).status, 2);
   EXPECT_EQ(run(CODDYAC_INFO_TOOL, {"--bogus"}).status, 2);
   EXPECT_EQ(run(CODDYAC_MAKE_SAMPLE_TOOL, {}).status, 2);
+}
+
+// Property: coordinates below the float range read as 0, above it are refused with that reason;
+// frames beyond the position budget are refused before they are read.
+TEST_F(ToolsTest, CoordinateRangeAndSizeLimits) {
+  fs::path tiny = dir_ / "tiny";
+  fs::create_directories(tiny);
+  for (int f = 1; f <= 3; ++f)
+    std::ofstream(tiny / (std::to_string(f) + ".obj")) << "v 1e-50 0 0\nv 1 0 -1e-400\nv 0 1 " << f << "\nf 1 2 3\n";
+  fs::path out = dir_ / "tiny.cmp", dump = dir_ / "tiny.f32";
+  ToolRun r = run(CODDYAC_COOK_TOOL, {tiny.string(), "-o", out.string(), "--dump-frames", dump.string(), "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read_floats(dump)[0], 0.0f);
+
+  std::ofstream(tiny / "2.obj") << "v 0 0 0\nv 1 0 1e39\nv 0 1 0\nf 1 2 3\n";
+  r = run(CODDYAC_COOK_TOOL, {tiny.string(), "-o", (dir_ / "big.cmp").string(), "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("tiny/2.obj:2: coordinate '1e39' is beyond the float range"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "big.cmp"));
+
+  coddyac::cooker::ObjSequenceOptions options;
+  options.max_position_bytes = 2 * 3 * 3 * sizeof(float);  // two frames of three vertices
+  fs::path three = dir_ / "three";
+  fs::create_directories(three);
+  for (int f = 1; f <= 3; ++f) std::ofstream(three / (std::to_string(f) + ".obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  auto imported = coddyac::cooker::import_obj_sequence(three.string(), options);
+  ASSERT_FALSE(imported.ok());
+  EXPECT_EQ(imported.error().code, coddyac::ErrorCode::limit_exceeded);
+}
+
+// Property: outputs that would overwrite the input or each other are refused as usage errors
+// (nothing written); a failure at the last output leaves the earlier ones unwritten too.
+TEST_F(ToolsTest, OutputsNeverClobberInputOrEachOther) {
+  fs::path sample = make_sample(6);
+  fs::path out = dir_ / "out.cmp";
+  ToolRun same = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", out.string(), "--stats", out.string(), "--quiet"});
+  EXPECT_EQ(same.status, 2) << same.output;
+  EXPECT_NE(same.output.find("name the same file"), std::string::npos) << same.output;
+  fs::path first_frame;
+  for (const auto& entry : fs::directory_iterator(sample))
+    if (entry.path().extension() == ".obj") first_frame = entry.path();
+  const std::vector<uint8_t> frame_bytes = read_bytes(first_frame);
+  ToolRun into = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", first_frame.string(), "--quiet"});
+  EXPECT_EQ(into.status, 2) << into.output;
+  EXPECT_EQ(read_bytes(first_frame), frame_bytes);
+  EXPECT_FALSE(fs::exists(out));
+
+  ToolRun late = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", out.string(), "--stats", (dir_ / "no" / "s.json").string(),
+                                         "--dump-frames", (dir_ / "d.f32").string(), "--quiet"});
+  EXPECT_EQ(late.status, 1) << late.output;
+  EXPECT_FALSE(fs::exists(out)) << "staged, not renamed";
+  EXPECT_FALSE(fs::exists(dir_ / "d.f32"));
+  EXPECT_EQ(temporary_files(dir_), 0u);
+}
+
+// Property: --stats is valid JSON (UTF-8) whatever bytes the clip name holds.
+TEST_F(ToolsTest, StatsAreUtf8WhateverTheClipName) {
+  fs::path sample = make_sample(4);
+  fs::path stats = dir_ / "s.json";
+  ToolRun r = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", (dir_ / "o.cmp").string(), "--stats", stats.string(),
+                                      "--clip", "caf\xc3\xa9 \xff\xc0\xaf" "end", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  ToolRun info = run(CODDYAC_INFO_TOOL, {(dir_ / "o.cmp").string(), "--json"});
+  ASSERT_EQ(info.status, 0) << info.output;
+  EXPECT_NE(info.output.find("caf\xc3\xa9 \\ufffd\\ufffd\\ufffdend"), std::string::npos) << info.output;
+  EXPECT_EQ(info.output.find('\xff'), std::string::npos);
+}
+
+// Property: clips whose names map to the same folder are decoded into folders of their own.
+TEST_F(ToolsTest, ClipFoldersNeverMerge) {
+  coddyac::cooker::SourceAnimation animation = coddyac::cooker::make_sample_animation(4);
+  ASSERT_EQ(animation.clips.size(), 1u);
+  animation.positions.insert(animation.positions.end(), animation.positions.begin(), animation.positions.end());
+  animation.clips[0].name = "a b";
+  animation.clips.push_back(animation.clips[0]);
+  animation.clips[1].name = "a_b";
+  coddyac::cooker::CookOptions options;
+  auto cooked = coddyac::cooker::cook_animation(animation, options);
+  ASSERT_TRUE(cooked.ok()) << cooked.error().describe();
+  ASSERT_TRUE(coddyac::cooker::write_file_atomically((dir_ / "two.cmp").string(), cooked->bytes).ok());
+  fs::path objs = dir_ / "objs";
+  ToolRun r = run(CODDYAC_DECODE_TOOL, {(dir_ / "two.cmp").string(), "--obj", objs.string()});
+  ASSERT_EQ(r.status, 0) << r.output;
+  size_t folders = 0;
+  for (const auto& entry : fs::directory_iterator(objs)) {
+    ++folders;
+    size_t frames = 0;
+    for (const auto& file : fs::directory_iterator(entry.path())) frames += file.path().extension() == ".obj";
+    EXPECT_EQ(frames, 4u) << entry.path();
+  }
+  EXPECT_EQ(folders, 2u);
 }
 
 // Property: a damaged or truncated .cmp is refused by decode (status 1, no output) and info.

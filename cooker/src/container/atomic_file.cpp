@@ -11,7 +11,10 @@
 
 namespace coddyac::cooker {
 
-Result<void> write_file_atomically(const std::string& path, std::span<const uint8_t> bytes) {
+namespace {
+
+// Writes `bytes` to a new temporary file beside `path`, flushed; returns its name.
+Result<std::string> write_temporary(const std::string& path, std::span<const uint8_t> bytes) {
   std::filesystem::path target(path);
   std::filesystem::path directory = target.parent_path();
   if (directory.empty()) directory = ".";
@@ -43,10 +46,41 @@ Result<void> write_file_atomically(const std::string& path, std::span<const uint
     ::unlink(temporary.c_str());
     return make_error(ErrorCode::io, path + ": close failed: " + std::strerror(error));
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    int error = errno;
-    ::unlink(temporary.c_str());
-    return make_error(ErrorCode::io, path + ": rename failed: " + std::strerror(error));
+  return temporary;
+}
+
+}  // namespace
+
+Result<void> write_file_atomically(const std::string& path, std::span<const uint8_t> bytes) {
+  StagedFiles files;
+  CODDYAC_TRY(files.stage(path, bytes));
+  return files.commit();
+}
+
+StagedFiles::~StagedFiles() {
+  for (const Staged& file : staged_) ::unlink(file.temporary.c_str());
+}
+
+Result<void> StagedFiles::stage(const std::string& path, std::span<const uint8_t> bytes) {
+  Result<std::string> temporary = write_temporary(path, bytes);
+  if (!temporary) return temporary.error();
+  try {
+    staged_.push_back(Staged{*temporary, path});
+  } catch (...) {
+    ::unlink(temporary->c_str());
+    throw;
+  }
+  return {};
+}
+
+Result<void> StagedFiles::commit() {
+  while (!staged_.empty()) {
+    const Staged& file = staged_.front();
+    if (std::rename(file.temporary.c_str(), file.path.c_str()) != 0) {
+      const int error = errno;
+      return make_error(ErrorCode::io, file.path + ": rename failed: " + std::strerror(error));
+    }
+    staged_.erase(staged_.begin());
   }
   return {};
 }

@@ -169,6 +169,15 @@ Result<CookResult> cook_animation(const SourceAnimation& animation, const CookOp
       return make_error(ErrorCode::invalid_argument, "clip '" + clip.name + "' has a bad frame rate");
     }
   }
+  // What a .cmp reader accepts (AssetLimits' defaults): refused here, before the cook's work.
+  const AssetLimits limits;
+  if (animation.vertex_count > limits.max_vertices || animation.triangles.size() / 3 > limits.max_triangles) {
+    return make_error(ErrorCode::limit_exceeded, std::to_string(animation.vertex_count) + " vertices and " +
+                                                     std::to_string(animation.triangles.size() / 3) +
+                                                     " triangles: a .cmp holds at most " +
+                                                     std::to_string(limits.max_vertices) + " and " +
+                                                     std::to_string(limits.max_triangles));
+  }
   if (!animation.triangle_material.empty() && animation.triangle_material.size() * 3 != animation.triangles.size()) {
     return make_error(ErrorCode::invalid_argument, "triangle_material must hold one entry per triangle");
   }

@@ -56,6 +56,28 @@ bool resolve_index(std::string_view text, size_t count, int64_t& index) {
   return index >= 0 && uint64_t(index) < count;
 }
 
+enum class Coordinate { ok, not_a_number, not_finite, out_of_range };
+
+// A coordinate as a float: parsed as a double and rounded, so that values below the float range
+// become 0 or subnormal (as any OBJ reader would have it) while values above it are refused.
+Coordinate parse_coordinate(std::string_view token, float& value) {
+  std::string_view digits = !token.empty() && token[0] == '+' ? token.substr(1) : token;
+  double parsed = 0.0;
+  auto [ptr, error] = std::from_chars(digits.data(), digits.data() + digits.size(), parsed);
+  if (ptr != digits.data() + digits.size() || (error != std::errc() && error != std::errc::result_out_of_range))
+    return Coordinate::not_a_number;
+  if (error == std::errc::result_out_of_range) {
+    // Beyond double: below it (a negative exponent) is zero, above it out of range.
+    const size_t e = digits.find_first_of("eE");
+    if (e == std::string_view::npos || e + 1 >= digits.size() || digits[e + 1] != '-') return Coordinate::out_of_range;
+    value = !digits.empty() && digits[0] == '-' ? -0.0f : 0.0f;
+    return Coordinate::ok;
+  }
+  if (!std::isfinite(parsed)) return Coordinate::not_finite;
+  value = float(parsed);  // rounds to nearest: infinite only beyond the largest float's half step
+  return std::isfinite(value) ? Coordinate::ok : Coordinate::out_of_range;
+}
+
 Result<ObjFrame> parse_obj(const std::string& name, const std::string& text, bool want_texcoords) {
   ObjFrame frame;
   std::vector<uint32_t> face;
@@ -77,14 +99,14 @@ Result<ObjFrame> parse_obj(const std::string& name, const std::string& text, boo
       std::vector<float>& out = keyword == "v" ? frame.positions : frame.texcoords;
       for (int i = 0; i < wanted; ++i) {
         std::string_view token = next_token(line);
-        float value = 0;
-        std::string_view digits = !token.empty() && token[0] == '+' ? token.substr(1) : token;
-        auto [ptr, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
         if (token.empty()) return fail(std::string(keyword) + " line with fewer than " + std::to_string(wanted) + " numbers");
-        if (error != std::errc() || ptr != digits.data() + digits.size()) {
-          return fail(quoted(token) + " is not a number");
+        float value = 0;
+        switch (parse_coordinate(token, value)) {
+          case Coordinate::ok: break;
+          case Coordinate::not_a_number: return fail(quoted(token) + " is not a number");
+          case Coordinate::not_finite: return fail("coordinate " + quoted(token) + " is not finite");
+          case Coordinate::out_of_range: return fail("coordinate " + quoted(token) + " is beyond the float range");
         }
-        if (!std::isfinite(value)) return fail("coordinate " + quoted(token) + " is not finite");
         out.push_back(value);
       }
     } else if (keyword == "f") {
@@ -215,6 +237,17 @@ Result<SourceAnimation> import_obj_sequence(const std::string& directory, const 
       const std::string display = display_name(f);
       const uint32_t vertex_count = uint32_t(frame->positions.size() / 3);
       if (f == 0) {
+        if (frame->positions.size() / 3 > options.max_vertices || frame->triangles.size() / 3 > options.max_triangles) {
+          return make_error(ErrorCode::limit_exceeded, display + ": " + std::to_string(frame->positions.size() / 3) +
+                                                           " vertices and " + std::to_string(frame->triangles.size() / 3) +
+                                                           " triangles, more than " + std::to_string(options.max_vertices) +
+                                                           " and " + std::to_string(options.max_triangles));
+        }
+        if (uint64_t(total) * vertex_count * 3 * sizeof(float) > options.max_position_bytes) {
+          return make_error(ErrorCode::limit_exceeded, std::to_string(total) + " frames of " + std::to_string(vertex_count) +
+                                                           " vertices exceed max_position_bytes (" +
+                                                           std::to_string(options.max_position_bytes) + ")");
+        }
         animation.vertex_count = vertex_count;
         animation.triangles = std::move(frame->triangles);
         animation.texcoords = vertex_texcoords(*frame, animation.warnings);

@@ -59,4 +59,25 @@ Result<std::vector<uint8_t>> build_asset(const AssetContents& contents);
 // temporary file is removed.
 Result<void> write_file_atomically(const std::string& path, std::span<const uint8_t> bytes);
 
+// Several outputs of one run, complete or none: stage() writes each to its temporary file (the
+// failures that happen, a missing folder or a full disk, happen there), commit() renames them all
+// into place. Whatever was not committed is removed by the destructor, so a run that fails
+// between two outputs leaves the old files as they were.
+class StagedFiles {
+ public:
+  StagedFiles() = default;
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+  ~StagedFiles();
+
+  Result<void> stage(const std::string& path, std::span<const uint8_t> bytes);
+  Result<void> commit();
+
+ private:
+  struct Staged {
+    std::string temporary, path;
+  };
+  std::vector<Staged> staged_;
+};
+
 }  // namespace coddyac::cooker

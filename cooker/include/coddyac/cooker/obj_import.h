@@ -17,6 +17,11 @@ struct ObjSequenceOptions {
   // Threads that read and parse frames (a few at a time, in file order). The result, and the
   // error for a bad sequence, are the same for any count.
   uint32_t threads = 1;
+  // The positions of all frames together (refused beyond, before they are read), and the
+  // vertices and triangles of a frame (a .cmp reader's limits, AssetLimits).
+  uint64_t max_position_bytes = 2ull << 30;
+  uint32_t max_vertices = 1u << 24;
+  uint32_t max_triangles = 1u << 25;
 };
 
 // Reads every *.obj in `directory`, in natural numeric order of the file names (2.obj before

@@ -46,8 +46,8 @@ struct SceneGeometry {
   std::vector<float> texcoords;            // vertex_count x 2 when any primitive has TEXCOORD_0
 };
 
-// The most vertices of all instances together.
-inline constexpr uint64_t kMaxSceneVertices = uint64_t(1) << 26;
+// The most vertices of all instances together: what a .cmp reader accepts (AssetLimits).
+inline constexpr uint64_t kMaxSceneVertices = uint64_t(1) << 24;
 
 Result<SceneGeometry> extract_scene_geometry(const tinygltf::Model& model, const SceneGraph& graph,
                                              std::vector<std::string>& warnings);
