@@ -82,8 +82,8 @@ std::string parse_arguments(int argc, char** argv, Arguments& a) {
     } else if (arg == "--coef-step" || arg == "--basis-step") {
       const char* v = value("step");
       double step = 0;
-      if (!v || !tools::parse_number(std::string_view(v), step) || !(step > 0) || step >= 1) {
-        return arg + " needs a relative step in (0, 1)";
+      if (!v || !tools::parse_number(std::string_view(v), step) || !(step >= 1e-9) || step >= 1) {
+        return arg + " needs a relative step in [1e-9, 1)";
       }
       (arg == "--coef-step" ? a.params.coefficient_step : a.params.basis_step) = step;
       (arg == "--coef-step" ? a.have_coef : a.have_basis) = true;
@@ -95,8 +95,8 @@ std::string parse_arguments(int argc, char** argv, Arguments& a) {
       }
     } else if (arg == "--fps") {
       const char* v = value("f");
-      if (!v || !tools::parse_number(std::string_view(v), a.fps) || !(a.fps > 0) || a.fps > 10000) {
-        return "--fps needs a positive frame rate";
+      if (!v || !tools::parse_number(std::string_view(v), a.fps) || !(a.fps >= 0.001f) || a.fps > 1000) {
+        return "--fps needs a frame rate in [0.001, 1000]";
       }
     } else if (arg == "--clip") {
       const char* v = value("name");
@@ -285,6 +285,10 @@ int run(int argc, char** argv) {
     if (auto staged = outputs.stage(a.stats, bytes); !staged) return tools::fail(kTool, staged.error().message);
   }
   if (auto committed = outputs.commit(); !committed) return tools::fail(kTool, committed.error().message);
+  if (!a.quiet && a.have_bases && cooked->stats.max_bases < a.params.basis_count) {
+    std::fprintf(stderr, "%s: warning: --bases %u is more than the data has: %u (a segment has at most min(vertices, 3 x frames))\n",
+                 kTool, a.params.basis_count, cooked->stats.max_bases);
+  }
   if (!a.quiet && !a.have_bases && cooked->stats.kg_error_percent > a.error) {
     // The file is the closest the cooker gets (every basis, the finest steps it tries); say so
     // rather than let a build believe the target was met.

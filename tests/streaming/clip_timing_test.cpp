@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace coddyac {
@@ -23,6 +24,11 @@ TEST(ClipTiming, LoopingWrapsAndOnceClamps) {
   EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 0, 10.0, false), 3.9);
   EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 0, -1.0, false), 0.0);
   EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 7, 1.0, true), 0.0) << "bad clip";
+  const double infinity = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 0, infinity, false), 3.9) << "the end";
+  EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 0, -infinity, false), 0.0);
+  EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 0, infinity, true), 0.0);
+  EXPECT_DOUBLE_EQ(normalize_clip_time(kLayout, 0, std::nan(""), false), 0.0);
 }
 
 TEST(ClipTiming, SampleBlendsNeighbourFramesAcrossSegments) {
@@ -70,6 +76,7 @@ TEST(ClipTiming, WindowFollowsDirectionAndWraps) {
   EXPECT_EQ(segments_in_window(kLayout, {0, 0.95, 1.0f, true}, 0.0), V({0, 1})) << "the blend partner";
   EXPECT_EQ(segments_in_window(kLayout, {0, 0.0, 1.0f, true}, 1e9), V({0, 1, 2, 3})) << "no duplicates";
   EXPECT_TRUE(segments_in_window(kLayout, {5, 0.0, 1.0f, true}, 1.0).empty());
+  EXPECT_EQ(segments_in_window(kLayout, {0, 0.1, std::nanf(""), true}, 1.0), V({0})) << "NaN speed: standing still";
   // The next lap starts at this lap's last frame: from frame 38.5, 1.04 s reach frame 9.9 of the
   // next lap, which blends in segment 1.
   EXPECT_EQ(segments_in_window(kLayout, {0, 3.85, 1.0f, true}, 1.04), V({3, 0, 1})) << "second segment of the next lap";

@@ -239,6 +239,20 @@ TEST(Streamer, SegmentThatCannotFitEvictsNothing) {
   EXPECT_FALSE(streamer->peek(1));
 }
 
+TEST(Streamer, DecodeNowKeepsAnUnwantedSegmentOnlyWhenUnusedOnesAreKept) {
+  auto layout = test::make_layout(10, {{5, 5}});
+  for (bool keep_unused : {false, true}) {
+    auto source = std::make_shared<SyntheticSource>(layout);
+    StreamerOptions options;
+    options.keep_unused = keep_unused;
+    std::unique_ptr<Streamer> streamer = make_streamer(source, options);
+    ASSERT_TRUE(streamer);
+    ASSERT_TRUE(streamer->decode_now(1).ok());
+    EXPECT_EQ(bool(streamer->peek(1)), keep_unused);
+    EXPECT_EQ(streamer->stats().acquire_misses + streamer->stats().acquire_hits, 0u) << "decode_now is not an acquire";
+  }
+}
+
 TEST(Streamer, WaitIdleWithoutTimeoutWaits) {
   auto layout = test::make_layout(10, {{5, 5}});
   auto source = std::make_shared<SyntheticSource>(layout);

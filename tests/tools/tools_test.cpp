@@ -361,21 +361,24 @@ TEST_F(ToolsTest, BadInputFailsWithoutOutput) {
 }
 
 // Property: coordinates below the float range read as 0, above it are refused with that reason;
-// frames beyond the position budget are refused before they are read.
+// frames beyond the position budget are refused before they are read. ".OBJ" files and "vt u"
+// lines (v defaults to 0) are read.
 TEST_F(ToolsTest, CoordinateRangeAndSizeLimits) {
   fs::path tiny = dir_ / "tiny";
   fs::create_directories(tiny);
   for (int f = 1; f <= 3; ++f)
-    std::ofstream(tiny / (std::to_string(f) + ".obj")) << "v 1e-50 0 0\nv 1 0 -1e-400\nv 0 1 " << f << "\nf 1 2 3\n";
+    std::ofstream(tiny / (std::to_string(f) + ".OBJ")) << "v 1e-50 0 0\nv 1 0 -1e-400\nv 0 1 " << f
+                                                       << "\nvt 0.5\nf 1/1 2/1 3/1\n";
   fs::path out = dir_ / "tiny.cmp", dump = dir_ / "tiny.f32";
   ToolRun r = run(CODDYAC_COOK_TOOL, {tiny.string(), "-o", out.string(), "--dump-frames", dump.string(), "--quiet"});
   ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read_floats(dump).size(), 3u * 3 * 3);
   EXPECT_EQ(read_floats(dump)[0], 0.0f);
 
-  std::ofstream(tiny / "2.obj") << "v 0 0 0\nv 1 0 1e39\nv 0 1 0\nf 1 2 3\n";
+  std::ofstream(tiny / "2.OBJ") << "v 0 0 0\nv 1 0 1e39\nv 0 1 0\nvt 0.5\nf 1/1 2/1 3/1\n";
   r = run(CODDYAC_COOK_TOOL, {tiny.string(), "-o", (dir_ / "big.cmp").string(), "--quiet"});
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("tiny/2.obj:2: coordinate '1e39' is beyond the float range"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tiny/2.OBJ:2: coordinate '1e39' is beyond the float range"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "big.cmp"));
 
   coddyac::cooker::ObjSequenceOptions options;

@@ -18,8 +18,10 @@ Result<std::string> write_temporary(const std::string& path, std::span<const uin
   std::filesystem::path target(path);
   std::filesystem::path directory = target.parent_path();
   if (directory.empty()) directory = ".";
+  // ".NAME.tmp-XXXXXX", NAME cut short so that a name near the file system's limit (255 bytes)
+  // still has a temporary beside it.
   std::string name = ".";
-  name.append(target.filename().string());
+  name.append(target.filename().string().substr(0, 200));
   name.append(".tmp-XXXXXX");
   std::string temporary = (directory / name).string();
   int fd = mkstemp(temporary.data());

@@ -56,6 +56,12 @@ bool resolve_index(std::string_view text, size_t count, int64_t& index) {
   return index >= 0 && uint64_t(index) < count;
 }
 
+// ".obj" in any case (files from Windows tools are often ".OBJ").
+bool is_obj_name(std::string_view extension) {
+  return extension.size() == 4 && extension[0] == '.' && (extension[1] | 0x20) == 'o' && (extension[2] | 0x20) == 'b' &&
+         (extension[3] | 0x20) == 'j';
+}
+
 enum class Coordinate { ok, not_a_number, not_finite, out_of_range };
 
 // A coordinate as a float: parsed as a double and rounded, so that values below the float range
@@ -99,6 +105,10 @@ Result<ObjFrame> parse_obj(const std::string& name, const std::string& text, boo
       std::vector<float>& out = keyword == "v" ? frame.positions : frame.texcoords;
       for (int i = 0; i < wanted; ++i) {
         std::string_view token = next_token(line);
+        if (token.empty() && keyword == "vt" && i == 1) {
+          out.push_back(0.0f);  // "vt u": v defaults to 0
+          continue;
+        }
         if (token.empty()) return fail(std::string(keyword) + " line with fewer than " + std::to_string(wanted) + " numbers");
         float value = 0;
         switch (parse_coordinate(token, value)) {
@@ -188,7 +198,8 @@ Result<SourceAnimation> import_obj_sequence(const std::string& directory, const 
   if (!fs::is_directory(folder, error)) return make_error(ErrorCode::io, directory + ": not a directory");
   std::vector<std::string> names;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder, error)) {
-    if (entry.path().extension() == ".obj" && entry.is_regular_file(error)) names.push_back(entry.path().filename().string());
+    if (is_obj_name(entry.path().extension().string()) && entry.is_regular_file(error))
+      names.push_back(entry.path().filename().string());
   }
   if (error) return make_error(ErrorCode::io, directory + ": cannot list: " + error.message());
   if (names.empty()) return make_error(ErrorCode::invalid_argument, directory + ": no .obj files");

@@ -110,7 +110,10 @@ struct AssetLimits {
 
 class Asset {
  public:
-  // Memory-maps the file (read-only) and checks the container.
+  // Memory-maps the file (read-only) and checks the container (regular files only). The checksums
+  // are checked here, on the bytes as they are now: the file must not change while the asset is
+  // open (truncating it makes later reads fault, like any mapping). Use open_memory for files
+  // another process may rewrite in place (the cooker's outputs are renamed into place, which is safe).
   static Result<Asset> open_file(const std::string& path, const AssetLimits& limits = {});
   // Takes ownership of the bytes.
   static Result<Asset> open_memory(std::vector<uint8_t> bytes, const AssetLimits& limits = {});

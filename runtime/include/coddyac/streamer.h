@@ -94,7 +94,8 @@ class AssetSegmentSource final : public SegmentSource {
 };
 
 // Where one playing instance is. `speed` scales time when the player advances it (negative plays
-// backwards) and tells the streamer in which direction to prefetch.
+// backwards) and tells the streamer in which direction and how far to prefetch (|speed| counted up
+// to 10^6; NaN as 0: the current segments only).
 struct PlaybackPosition {
   uint32_t clip = 0;
   double time_seconds = 0.0;
@@ -117,7 +118,8 @@ struct FrameSample {
 // clip index out of range or a clip without frames or with a broken segment table.
 Result<FrameSample> sample_clip(const StreamLayout& layout, uint32_t clip, double time_seconds, bool loop);
 
-// Wraps or clamps a time into the clip's range as the time model says (0 for a bad clip).
+// Wraps or clamps a time into the clip's range as the time model says (0 for a bad clip or a NaN
+// time; an infinite time is clamped to the start or the end when not looping, 0 when looping).
 double normalize_clip_time(const StreamLayout& layout, uint32_t clip, double time_seconds, bool loop);
 
 // The segments `position` needs now and within the next `window_seconds` of playback in the
@@ -176,8 +178,9 @@ class Streamer {
   // Like acquire() but counts nothing (for polling whether a segment became ready).
   std::shared_ptr<const DecodedSegment> peek(uint32_t segment) const;
 
-  // Decodes on the calling thread (blocking) and makes the segment resident if it fits the budget;
-  // for tools and for a first frame that must be shown at once.
+  // Decodes on the calling thread (blocking) and makes the segment resident if it fits the budget
+  // (and is wanted, or unused segments are kept); for tools and for a first frame that must be
+  // shown at once. Counts no acquire hit or miss.
   Result<std::shared_ptr<const DecodedSegment>> decode_now(uint32_t segment);
 
   // Blocks until every wanted segment is resident, failed or over budget, or until the timeout

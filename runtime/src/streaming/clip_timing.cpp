@@ -39,10 +39,11 @@ int64_t find_segment(const StreamLayout& layout, const ClipInfo& info, uint32_t 
 }  // namespace
 
 double normalize_clip_time(const StreamLayout& layout, uint32_t clip, double time_seconds, bool loop) {
-  if (!clip_is_playable(layout, clip) || !std::isfinite(time_seconds)) return 0.0;
+  if (!clip_is_playable(layout, clip) || std::isnan(time_seconds)) return 0.0;
   const double duration = clip_duration(layout.clips[clip]);
   if (duration <= 0.0) return 0.0;
-  if (!loop) return std::clamp(time_seconds, 0.0, duration);
+  if (!loop) return std::clamp(time_seconds, 0.0, duration);  // +-infinity: the end or the start
+  if (!std::isfinite(time_seconds)) return 0.0;
   double t = std::fmod(time_seconds, duration);
   if (t < 0.0) t += duration;
   if (t >= duration) t = 0.0;  // fmod rounding of a negative value just below a multiple
@@ -87,7 +88,8 @@ std::vector<uint32_t> segments_in_window(const StreamLayout& layout, const Playb
 
   const double x = frame_position(info, normalize_clip_time(layout, position.clip, position.time_seconds, position.loop));
   double span = std::isfinite(window_seconds) ? std::max(0.0, window_seconds) : 0.0;
-  span *= info.frames_per_second * std::min(1e6, std::fabs(double(position.speed)));
+  const double speed = std::fabs(double(position.speed));
+  span *= info.frames_per_second * (speed < 1e6 ? speed : std::isnan(speed) ? 0.0 : 1e6);  // NaN: standing still
   const bool forward = !(position.speed < 0.0f);
 
   // Walk from the current segment towards the direction of play, in unwrapped frame

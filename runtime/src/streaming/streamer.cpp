@@ -290,7 +290,7 @@ std::shared_ptr<const DecodedSegment> Streamer::peek(uint32_t segment) const {
 Result<std::shared_ptr<const DecodedSegment>> Streamer::decode_now(uint32_t segment) {
   if (segment >= state_->layout().segments.size())
     return make_error(ErrorCode::invalid_argument, "segment " + std::to_string(segment) + " out of range");
-  if (std::shared_ptr<const DecodedSegment> resident = acquire(segment)) return resident;
+  if (std::shared_ptr<const DecodedSegment> resident = peek(segment)) return resident;  // not a render-thread acquire
   Result<DecodedSegment> decoded = state_->decode_without_throwing(segment);
   if (!decoded) return decoded.error();
   const StreamLayout& layout = state_->layout();
@@ -302,7 +302,9 @@ Result<std::shared_ptr<const DecodedSegment>> Streamer::decode_now(uint32_t segm
   State& s = *state_;
   if (s.slots[segment].data) return s.slots[segment].data;
   const int32_t rank = s.slots[segment].wanted_rank >= 0 ? s.slots[segment].wanted_rank : std::numeric_limits<int32_t>::max();
-  if (s.make_room(layout.decoded_bytes(segment), rank)) {
+  // Kept resident if it fits, and if it is wanted or unused segments are kept.
+  if ((rank != std::numeric_limits<int32_t>::max() || s.options.keep_unused) &&
+      s.make_room(layout.decoded_bytes(segment), rank)) {
     s.insert(segment, data);
     // make_room may have evicted wanted segments ranked after this one: the thread decodes them
     // again (asleep, it would not know).

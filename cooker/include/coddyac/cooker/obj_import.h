@@ -24,7 +24,7 @@ struct ObjSequenceOptions {
   uint32_t max_triangles = 1u << 25;
 };
 
-// Reads every *.obj in `directory`, in natural numeric order of the file names (2.obj before
+// Reads every *.obj (any case) in `directory`, in natural numeric order of the file names (2.obj before
 // 10.obj), as the frames of one clip. Faces with more than 3 vertices are fanned into triangles.
 // Every frame must have the same vertex count and faces as the first: otherwise the error names
 // the first frame that differs. Positions must be finite.
