@@ -213,6 +213,21 @@ TEST(GltfBadInput, FilesLargerThanTheLimit) {
   ASSERT_GT(file.writer.bin().size(), 0u);
   test::write_bytes(dir.file("data.bin"), std::vector<uint8_t>(options.max_file_bytes + 1, 0));
   expect_error(path, {"limit exceeded", "data.bin"}, options);
+
+  // Property: max_total_file_bytes bounds all files together, when many URIs name one file.
+  TempDir many;
+  ValidFile repeated;
+  const std::string repeated_path = repeated.write(many);
+  const uint64_t bin = repeated.writer.bin().size(), gltf = std::filesystem::file_size(repeated_path);
+  GltfImportOptions total;
+  total.max_total_file_bytes = gltf + bin;  // the file and its one buffer fit
+  EXPECT_TRUE(import_gltf(repeated_path, total).ok());
+  const std::string buffer = "{\"byteLength\":" + std::to_string(bin) + ",\"uri\":\"data.bin\"}";
+  std::string json = replaced(repeated.json(), "\"buffers\":[" + buffer + "]", "\"buffers\":[" + buffer + "," + buffer + "]");
+  ASSERT_NE(json, repeated.json()) << "the buffer list was not found";
+  test::write_text(repeated_path, json);
+  total.max_total_file_bytes = std::filesystem::file_size(repeated_path) + bin;
+  expect_error(repeated_path, {"limit exceeded", "max_total_file_bytes"}, total);
 }
 
 TEST(GltfBadInput, SparseJointAndHierarchyErrors) {

@@ -15,6 +15,7 @@ struct GltfImportOptions {
   std::vector<std::string> clip_names; // empty: every animation becomes a clip
   int32_t scene = -1;                  // -1: the default scene (or scene 0)
   uint64_t max_file_bytes = 1ull << 30;  // the .gltf/.glb and each external buffer/image
+  uint64_t max_total_file_bytes = 2ull << 30;  // all of them together (URIs may repeat a file)
   uint64_t max_position_bytes = 2ull << 30;  // the baked positions of all clips together
 };
 
@@ -25,7 +26,8 @@ struct GltfImportOptions {
 //
 // Safe for untrusted files: every buffer, bufferView, accessor (dense and sparse) and index is
 // checked against the bytes present; external URIs must be relative, stay inside the asset's
-// folder and be at most max_file_bytes; nothing throws; on error no partial result is returned.
+// folder and be at most max_file_bytes (max_total_file_bytes together); nothing throws; on error no
+// partial result is returned.
 //
 // Clips: every animation in file order, or those in clip_names in that order (a name that no
 // animation has is an error listing them). A clip spans [0, last keyframe] of its channels (from

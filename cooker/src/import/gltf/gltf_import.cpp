@@ -256,7 +256,7 @@ Result<SourceAnimation> import_gltf(const std::string& path, const GltfImportOpt
   if (!std::isfinite(options.frames_per_second) || options.frames_per_second <= 0 || options.frames_per_second > 1000) {
     return make_error(ErrorCode::invalid_argument, "frames_per_second must be in (0, 1000], not " + std::to_string(options.frames_per_second));
   }
-  auto loaded = load_gltf_model(path, options.max_file_bytes);
+  auto loaded = load_gltf_model(path, options.max_file_bytes, options.max_total_file_bytes);
   if (!loaded) return loaded.error();
   const tinygltf::Model& model = loaded->model;
   SourceAnimation result;

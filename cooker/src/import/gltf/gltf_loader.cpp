@@ -18,6 +18,8 @@ namespace fs = std::filesystem;
 struct FileAccessPolicy {
   std::string folder;  // canonical, without a trailing '/'
   uint64_t max_file_bytes = 0;
+  uint64_t max_total_bytes = 0;  // all files read, the .gltf/.glb included
+  uint64_t total_bytes = 0;
   bool refused = false;
   Error refusal;
 
@@ -108,11 +110,17 @@ bool policy_read_file(std::vector<unsigned char>* out, std::string* err, const s
     return false;
   }
   auto bytes = read_file_limited(resolved, policy.max_file_bytes);
+  if (bytes && bytes->size() > policy.max_total_bytes - policy.total_bytes) {
+    // Many URIs can name one large file: the total is bounded too.
+    bytes = make_error(ErrorCode::limit_exceeded, quoted(path) + ": the files read come to more than max_total_file_bytes (" +
+                                                      std::to_string(policy.max_total_bytes) + ")");
+  }
   if (!bytes) {
     policy.refuse(bytes.error().code, bytes.error().message);
     if (err) *err += bytes.error().message;
     return false;
   }
+  policy.total_bytes += bytes->size();
   *out = std::move(bytes.value());
   return true;
 }
@@ -208,7 +216,7 @@ std::string trimmed(std::string text) {
 
 }  // namespace
 
-Result<LoadedModel> load_gltf_model(const std::string& path, uint64_t max_file_bytes) {
+Result<LoadedModel> load_gltf_model(const std::string& path, uint64_t max_file_bytes, uint64_t max_total_bytes) {
   std::error_code ec;
   const fs::path file(path);
   if (!fs::exists(file, ec)) return make_error(ErrorCode::io, quoted(path) + " does not exist");
@@ -225,6 +233,8 @@ Result<LoadedModel> load_gltf_model(const std::string& path, uint64_t max_file_b
   policy.folder = folder.string();
   while (policy.folder.size() > 1 && policy.folder.back() == '/') policy.folder.pop_back();
   policy.max_file_bytes = max_file_bytes;
+  policy.max_total_bytes = max_total_bytes;
+  policy.total_bytes = std::min<uint64_t>(bytes->size(), max_total_bytes);
 
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(tinygltf::FsCallbacks{&policy_file_exists, &policy_expand_path, &policy_read_file, &policy_write_file, &policy});

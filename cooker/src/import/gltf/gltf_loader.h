@@ -21,6 +21,6 @@ struct LoadedModel {
   std::vector<std::string> warnings;
 };
 
-Result<LoadedModel> load_gltf_model(const std::string& path, uint64_t max_file_bytes);
+Result<LoadedModel> load_gltf_model(const std::string& path, uint64_t max_file_bytes, uint64_t max_total_bytes);
 
 }  // namespace coddyac::cooker::gltf_detail
