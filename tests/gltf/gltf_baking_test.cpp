@@ -85,6 +85,20 @@ TEST(GltfBaking, StepTranslationHoldsThePreviousKeyframe) {
   }
 }
 
+TEST(GltfBaking, StepKeysAtFloatFrameTimesAreReachedOnTheirFrames) {
+  // Property: a STEP key stored as float32(k / 30) shows on frame k at 30 fps, also where the
+  // float rounds above the frame's time (21 of these 31 keys).
+  TempDir dir;
+  std::vector<float> times, values;
+  for (int k = 0; k <= 30; ++k) {
+    times.push_back(float(k / 30.0));
+    values.insert(values.end(), {float(k), 0, 0});
+  }
+  auto animation = import_ok(one_channel_file(dir, "translation", "STEP", times, values));
+  ASSERT_EQ(animation.clips[0].frame_count, 31u);
+  for (uint32_t f = 0; f < 31; ++f) EXPECT_EQ(animation.frame_positions(f)[0], float(f)) << "frame " << f;
+}
+
 TEST(GltfBaking, CubicSplineTranslationMatchesTheBezierForm) {
   // Property: the glTF Hermite spline equals the Bezier curve with control points
   // v_k, v_k + b_k*dt/3, v_k+1 - a_k+1*dt/3, v_k+1 (evaluated here by de Casteljau).
@@ -245,6 +259,30 @@ TEST(GltfBaking, VerticesFollowDepthFirstNodeOrderAndStaticFilesGiveOneFrame) {
   for (int i = 0; i < 4; ++i) EXPECT_FLOAT_EQ(animation.positions[i * 9], expected_x[i]);
   EXPECT_FLOAT_EQ(animation.positions[9 * 3 + 4], 11.0f);  // mesh 3, vertex 1: y = 1 + 10
   EXPECT_EQ(animation.triangles, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}));
+}
+
+TEST(GltfBaking, MirroringNodesKeepTrianglesCounterClockwise) {
+  // Property: a triangle facing +z faces +z after baking whatever its node's transform: plain, a
+  // mirroring scale, under a parent whose matrix mirrors, or both (no mirror); its normal is the
+  // transformed normal (the inverse transpose), not the transformed corners' winding.
+  TempDir dir;
+  GltfWriter w;
+  const int positions = w.floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3");
+  const std::string rest = "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(positions) +
+                           "}}]}],\"nodes\":[{\"mesh\":0},{\"mesh\":0,\"scale\":[-1,1,1]},"
+                           "{\"matrix\":[1,0,0,0,0,1,0,0,0,0,-1,0,0,0,0,1],\"children\":[3,4]},{\"mesh\":0},"
+                           "{\"mesh\":0,\"scale\":[1,-1,1]}],\"scenes\":[{\"nodes\":[0,1,2]}],\"scene\":0";
+  auto animation = import_ok(w.write(dir, rest));
+  ASSERT_EQ(animation.triangles.size(), 12u);
+  // Expected normal z per instance: identity +z; scale x -1: +z; parent z -1: -z; both: -z.
+  const double expected_z[4] = {1, 1, -1, -1};
+  for (int i = 0; i < 4; ++i) {
+    const float* p = animation.positions.data();
+    const uint32_t* t = &animation.triangles[size_t(i) * 3];
+    const double ax = p[t[1] * 3] - p[t[0] * 3], ay = p[t[1] * 3 + 1] - p[t[0] * 3 + 1];
+    const double bx = p[t[2] * 3] - p[t[0] * 3], by = p[t[2] * 3 + 1] - p[t[0] * 3 + 1];
+    EXPECT_EQ(ax * by - ay * bx > 0 ? 1.0 : -1.0, expected_z[i]) << "instance " << i;
+  }
 }
 
 TEST(GltfBaking, MorphTargetsSparseNormalizedAndNodeWeights) {

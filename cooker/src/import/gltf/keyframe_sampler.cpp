@@ -6,6 +6,10 @@
 namespace coddyac::cooker::gltf_detail {
 namespace {
 
+// Relative: a float32 key time is within 2^-24 of the time it stands for; 1e-6 also absorbs the
+// sampled frame times' own rounding (and matches the frame count's tolerance, gltf_import.cpp).
+constexpr double kKeyTolerance = 1e-6;
+
 // The value of keyframe k (for CUBICSPLINE, the middle of its triple).
 const double* key_value(const KeyframeTrack& track, size_t k) {
   if (track.interpolation == Interpolation::cubic_spline) return track.values.data() + (k * 3 + 1) * track.width;
@@ -48,16 +52,20 @@ void sample_track(const KeyframeTrack& track, double t, double* out) {
   const size_t keys = track.times.size();
   const uint32_t width = track.width;
   auto copy_key = [&](size_t k) { std::copy_n(key_value(track, k), width, out); };
-  if (keys == 1 || t <= track.times.front()) {
+  // Key times are float32: a key meant for a frame's time can sit a rounding step after it (30
+  // fps: 21 of 31 keys). Keys within kKeyTolerance (relative) of t count as reached, or a STEP
+  // channel would show the previous key on those frames.
+  const double reached = t + kKeyTolerance * std::max(1.0, std::fabs(t));
+  if (keys == 1 || reached <= track.times.front()) {
     copy_key(0);
-  } else if (t >= track.times.back()) {
+  } else if (reached >= track.times.back()) {
     copy_key(keys - 1);
   } else {
-    // k: the last keyframe at or before t, so times[k] <= t < times[k + 1].
-    const size_t k = size_t(std::upper_bound(track.times.begin(), track.times.end(), t) - track.times.begin()) - 1;
+    // k: the last keyframe reached, so times[k] <= t (within the tolerance) < times[k + 1].
+    const size_t k = size_t(std::upper_bound(track.times.begin(), track.times.end(), reached) - track.times.begin()) - 1;
     const double t0 = track.times[k], t1 = track.times[k + 1];
     const double interval = t1 - t0;
-    const double s = (t - t0) / interval;
+    const double s = std::max(0.0, (t - t0) / interval);  // t may sit just before a key reached
     switch (track.interpolation) {
       case Interpolation::step: copy_key(k); break;
       case Interpolation::linear: {

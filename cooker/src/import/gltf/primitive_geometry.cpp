@@ -153,6 +153,12 @@ Result<SceneGeometry> extract_scene_geometry(const tinygltf::Model& model, const
   bool any_texcoords = false;
   std::vector<std::vector<double>> texcoords_per_primitive;  // empty where absent
   std::string first_without_texcoords;  // warned about when other primitives have them
+  // A node whose world matrix mirrors (negative determinant) turns its triangles clockwise
+  // (glTF 2.0, 3.7.4): baked into scene space, their corners are swapped back to
+  // counter-clockwise. From the rest pose; skinned instances, placed by their joints rather than
+  // their node, keep the file's winding.
+  std::vector<glm::dmat4> rest_world;
+  compose_world_matrices(graph, graph.rest, rest_world);
 
   for (int node_index : graph.scene_order) {
     const tinygltf::Node& node = model.nodes[size_t(node_index)];
@@ -226,7 +232,13 @@ Result<SceneGeometry> extract_scene_geometry(const tinygltf::Model& model, const
       if (primitive.material < -1 || (primitive.material >= 0 && size_t(primitive.material) >= model.materials.size())) {
         return make_error(ErrorCode::corrupt, label + " names material " + std::to_string(primitive.material) + ", which does not exist");
       }
-      for (uint32_t index : triangles.value()) scene.triangles.push_back(index + geometry.first_vertex);
+      const bool mirrored = instance.skin < 0 && glm::determinant(glm::dmat3(rest_world[size_t(node_index)])) < 0.0;
+      for (size_t i = 0; i + 2 < triangles->size(); i += 3) {
+        const uint32_t* corner = &(*triangles)[i];
+        scene.triangles.insert(scene.triangles.end(), {corner[0] + geometry.first_vertex,
+                                                       corner[mirrored ? 2 : 1] + geometry.first_vertex,
+                                                       corner[mirrored ? 1 : 2] + geometry.first_vertex});
+      }
       scene.triangle_material.insert(scene.triangle_material.end(), triangles->size() / 3, primitive.material);
 
       std::vector<double> uv;
