@@ -18,7 +18,8 @@ layout(push_constant) uniform Counts {
 vec3 position(uint v) { return vec3(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u]); }
 
 void main() {
-  const uint r = gl_GlobalInvocationID.x;
+  // Rows of work groups (maxComputeWorkGroupCount[0] may be 65535): see dispatch_items.
+  const uint r = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;
   if (r >= counts.render_vertex_count) return;
   const uint v = render_to_vertex[r];
   vec3 n = vec3(0.0);

@@ -52,7 +52,8 @@ vec3 position_b(uint v) {
 }
 
 void main() {
-  const uint v = gl_GlobalInvocationID.x;
+  // Rows of work groups (maxComputeWorkGroupCount[0] may be 65535): see dispatch_items.
+  const uint v = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;
   if (v >= frame.vertex_count) return;
   vec3 p = position_a(v);
   if (frame.weight != 0.0) p = mix(p, position_b(v), frame.weight);

@@ -254,6 +254,59 @@ TEST_F(GpuTest, ManyInstancesAtFractionalTimesInOneSubmit) {
   }
 }
 
+// Property: more work groups than maxComputeWorkGroupCount[0] (here: one vertex per group, more
+// vertices than the limit) still reconstruct every vertex: the dispatch goes in rows.
+TEST_F(GpuTest, DispatchBeyondTheWorkGroupCountLimitCoversEveryVertex) {
+  VkPhysicalDeviceProperties properties;
+  vkGetPhysicalDeviceProperties(gpu().context().physical_device, &properties);
+  const uint32_t limit = properties.limits.maxComputeWorkGroupCount[0];
+  if (limit > (1u << 20)) GTEST_SKIP() << "maxComputeWorkGroupCount[0] = " << limit << ": too large to exceed here";
+  const uint32_t width = 300, height = (limit + 10) / width + 2;  // more vertices than the limit
+  const SyntheticAsset asset = test::make_synthetic_asset(width, height, {{{2, 3}}});
+  ASSERT_GT(asset.layout.vertex_count, limit);
+  vk::GpuAssetOptions options;
+  options.workgroup_size = 1;
+  Result<std::unique_ptr<vk::GpuAsset>> gpu_asset = vk::GpuAsset::create(gpu().context(), asset.topology, asset.layout, options);
+  ASSERT_TRUE(gpu_asset.ok()) << gpu_asset.error().describe();
+  ASSERT_TRUE(gpu_asset.value()->upload_segment(0, asset.segments[0]).ok());
+  Result<std::unique_ptr<vk::GpuInstance>> instance = vk::GpuInstance::create(*gpu_asset.value());
+  ASSERT_TRUE(instance.ok());
+  const FrameSample sample{0, 1, 0, 1, 0.0f};
+  Result<void> recorded;
+  ASSERT_TRUE(gpu().submit_and_wait([&](VkCommandBuffer cmd) { recorded = instance.value()->record(cmd, {sample}); }).ok());
+  ASSERT_TRUE(recorded.ok()) << recorded.error().describe();
+  const std::vector<float> welded = download<float>(instance.value()->welded_position_buffer(), asset.layout.vertex_count * 3);
+  EXPECT_LE(max_abs_difference(welded, reference_at(asset, sample)), 1e-5 * asset.size);
+  const std::vector<float> vertices =
+      download<float>(instance.value()->vertex_buffer(), size_t(asset.topology.render_vertex_count()) * 6);
+  const uint32_t last = asset.topology.render_vertex_count() - 1;
+  EXPECT_NE(vertices[6 * last + 3] * vertices[6 * last + 3] + vertices[6 * last + 5] * vertices[6 * last + 5], 0.0f)
+      << "the last render vertex has its normal";
+}
+
+// Property: a null instance, first or later, and one instance twice in a call are refused.
+TEST_F(GpuTest, RecordInstancesRefusesNullAndRepeatedInstances) {
+  const SyntheticAsset asset = multi_segment_asset();
+  std::unique_ptr<vk::GpuAsset> gpu_asset = upload_all(gpu(), asset);
+  ASSERT_TRUE(gpu_asset);
+  Result<std::unique_ptr<vk::GpuInstance>> instance = vk::GpuInstance::create(*gpu_asset);
+  ASSERT_TRUE(instance.ok());
+  const vk::InstanceFrame frame{FrameSample{0, 1, 0, 1, 0.0f}};
+  const std::vector<vk::InstanceFrame> two{frame, frame};
+  Result<void> null_first, null_second, repeated;
+  ASSERT_TRUE(gpu().submit_and_wait([&](VkCommandBuffer cmd) {
+    vk::GpuInstance* const a[2] = {nullptr, instance.value().get()};
+    vk::GpuInstance* const b[2] = {instance.value().get(), nullptr};
+    vk::GpuInstance* const c[2] = {instance.value().get(), instance.value().get()};
+    null_first = vk::record_instances(cmd, a, two);
+    null_second = vk::record_instances(cmd, b, two);
+    repeated = vk::record_instances(cmd, c, two);
+  }).ok());
+  EXPECT_FALSE(null_first.ok());
+  EXPECT_FALSE(null_second.ok());
+  EXPECT_FALSE(repeated.ok());
+}
+
 TEST_F(GpuTest, SameInstanceRecordedTwiceKeepsTheLastFrame) {
   const SyntheticAsset asset = multi_segment_asset();
   std::unique_ptr<vk::GpuAsset> gpu_asset = upload_all(gpu(), asset);

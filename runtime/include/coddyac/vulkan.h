@@ -155,8 +155,8 @@ class GpuInstance {
 };
 
 // Records several instances at once: all reconstructions, one barrier, all normal passes, one
-// barrier (cheaper than one record() per instance). Instances must belong to the same asset.
-// Fails (records nothing) if any frame is not recordable.
+// barrier (cheaper than one record() per instance). Instances must belong to the same asset, each
+// at most once per call (non-null). Fails (records nothing) if any frame is not recordable.
 Result<void> record_instances(VkCommandBuffer command_buffer, std::span<GpuInstance* const> instances,
                               std::span<const InstanceFrame> frames);
 

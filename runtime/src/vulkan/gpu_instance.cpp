@@ -10,7 +10,15 @@
 namespace coddyac::vk {
 namespace {
 
-uint32_t group_count(uint32_t items, uint32_t workgroup_size) { return (items + workgroup_size - 1) / workgroup_size; }
+// A dispatch of `items` invocations, one per item, in rows of at most max_x work groups (the
+// shaders number them gl_GlobalInvocationID.y * row + x): maxComputeWorkGroupCount[0] may be as
+// small as 65535, 4.2 M vertices at 64 per group.
+void dispatch_items(VkCommandBuffer cmd, uint32_t items, uint32_t workgroup_size, uint32_t max_x) {
+  const uint32_t groups = uint32_t((uint64_t(items) + workgroup_size - 1) / workgroup_size);
+  if (groups == 0) return;
+  const uint32_t x = std::min(groups, std::max(1u, max_x));
+  vkCmdDispatch(cmd, x, (groups + x - 1) / x, 1);
+}
 
 void memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stages, VkAccessFlags src_access,
                     VkPipelineStageFlags dst_stages, VkAccessFlags dst_access) {
@@ -117,6 +125,7 @@ Result<void> record_instances(VkCommandBuffer cmd, std::span<GpuInstance* const>
   if (instances.size() != frames.size())
     return make_error(ErrorCode::invalid_argument, "record: one frame per instance is needed");
   if (instances.empty()) return {};
+  if (!instances[0]) return make_error(ErrorCode::invalid_argument, "record: null instance");
   GpuAsset::Impl* asset = instances[0]->impl().asset;
   // Validate everything (and allocate descriptor sets) before recording anything.
   std::vector<ReconstructPush> pushes;
@@ -124,6 +133,9 @@ Result<void> record_instances(VkCommandBuffer cmd, std::span<GpuInstance* const>
   for (size_t i = 0; i < instances.size(); ++i) {
     if (!instances[i] || instances[i]->impl().asset != asset)
       return make_error(ErrorCode::invalid_argument, "record: instances must belong to one GPU asset");
+    // Two dispatches of one call writing the same buffers would race (no barrier between them).
+    if (std::find(instances.begin(), instances.begin() + std::ptrdiff_t(i), instances[i]) != instances.begin() + std::ptrdiff_t(i))
+      return make_error(ErrorCode::invalid_argument, "record: an instance appears twice in one call");
     Result<ReconstructPush> push = prepare_frame(*asset, frames[i]);
     if (!push) return push.error();
     Result<VkDescriptorSet> set = asset->pair_set(frames[i].sample.segment0, frames[i].sample.segment1);
@@ -143,7 +155,7 @@ Result<void> record_instances(VkCommandBuffer cmd, std::span<GpuInstance* const>
     const VkDescriptorSet sets[2] = {pair_sets[i], instances[i]->impl().set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, asset->reconstruct_layout, 0, 2, sets, 0, nullptr);
     vkCmdPushConstants(cmd, asset->reconstruct_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(ReconstructPush), &pushes[i]);
-    vkCmdDispatch(cmd, group_count(asset->vertex_count, workgroup), 1, 1);
+    dispatch_items(cmd, asset->vertex_count, workgroup, asset->max_group_count_x);
   }
 
   memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
@@ -155,7 +167,7 @@ Result<void> record_instances(VkCommandBuffer cmd, std::span<GpuInstance* const>
     const VkDescriptorSet sets[2] = {asset->topology_set, instances[i]->impl().set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, asset->normals_layout, 0, 2, sets, 0, nullptr);
     vkCmdPushConstants(cmd, asset->normals_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(uint32_t), &render_count);
-    vkCmdDispatch(cmd, group_count(render_count, workgroup), 1, 1);
+    dispatch_items(cmd, render_count, workgroup, asset->max_group_count_x);
   }
 
   memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, consumers,

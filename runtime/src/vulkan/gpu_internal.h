@@ -41,6 +41,7 @@ struct GpuAsset::Impl {
   uint32_t index_count = 0;
   VkDeviceSize storage_alignment = 4;
   VkDeviceSize max_storage_range = 0;
+  uint32_t max_group_count_x = 65535;  // maxComputeWorkGroupCount[0]
   bool graphics_queue = false;  // whether vertex stages may appear in barriers
 
   Buffer index_buffer, adjacency_offsets, adjacency, triangles, render_to_vertex;

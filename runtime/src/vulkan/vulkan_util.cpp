@@ -1,5 +1,7 @@
 #include "vulkan/vulkan_util.h"
 
+#include <vector>
+
 namespace coddyac::vk {
 
 Error vulkan_error(const char* what, VkResult result) {
@@ -17,17 +19,19 @@ void Buffer::destroy(VkDevice device) {
 
 namespace {
 
-int32_t find_memory_type(const VkPhysicalDeviceMemoryProperties& properties, uint32_t allowed,
-                         VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred) {
-  int32_t fallback = -1;
-  for (uint32_t i = 0; i < properties.memoryTypeCount; ++i) {
+// The memory types a buffer may use, best first: those with every preferred flag, then those with
+// the required ones only (each group in the driver's order, which lists faster types first).
+std::vector<uint32_t> memory_type_candidates(const VkPhysicalDeviceMemoryProperties& properties, uint32_t allowed,
+                                             VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred) {
+  std::vector<uint32_t> best, rest;
+  for (uint32_t i = 0; i < properties.memoryTypeCount && i < 32; ++i) {
     if (!(allowed & (1u << i))) continue;
     const VkMemoryPropertyFlags flags = properties.memoryTypes[i].propertyFlags;
     if ((flags & required) != required) continue;
-    if ((flags & preferred) == preferred) return int32_t(i);
-    if (fallback < 0) fallback = int32_t(i);
+    ((flags & preferred) == preferred ? best : rest).push_back(i);
   }
-  return fallback;
+  best.insert(best.end(), rest.begin(), rest.end());
+  return best;
 }
 
 }  // namespace
@@ -58,17 +62,25 @@ Result<Buffer> create_buffer(VkPhysicalDevice physical_device, VkDevice device, 
       preferred = required | VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
       break;
   }
-  const int32_t type = find_memory_type(properties, requirements.memoryTypeBits, required, preferred);
-  if (type < 0) {
+  const std::vector<uint32_t> types = memory_type_candidates(properties, requirements.memoryTypeBits, required, preferred);
+  if (types.empty()) {
     out.destroy(device);
     return make_error(ErrorCode::unsupported, "no Vulkan memory type fits a buffer of " + std::to_string(size) + " bytes");
   }
+  // A full heap (the small device-local, host-visible window of a GPU without resizable BAR) is
+  // not the end: the next type that fits is tried, down to plain host memory.
   auto allocate = vk_struct<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
   allocate.allocationSize = requirements.size;
-  allocate.memoryTypeIndex = uint32_t(type);
-  if (VkResult r = vkAllocateMemory(device, &allocate, nullptr, &out.memory); r != VK_SUCCESS) {
+  VkResult allocated = VK_ERROR_OUT_OF_DEVICE_MEMORY;
+  for (uint32_t type : types) {
+    allocate.memoryTypeIndex = type;
+    allocated = vkAllocateMemory(device, &allocate, nullptr, &out.memory);
+    if (allocated != VK_ERROR_OUT_OF_DEVICE_MEMORY && allocated != VK_ERROR_OUT_OF_HOST_MEMORY) break;
+  }
+  if (allocated != VK_SUCCESS) {
+    out.memory = VK_NULL_HANDLE;
     out.destroy(device);
-    return vulkan_error("vkAllocateMemory", r);
+    return vulkan_error("vkAllocateMemory", allocated);
   }
   out.allocated = requirements.size;
   if (VkResult r = vkBindBufferMemory(device, out.buffer, out.memory, 0); r != VK_SUCCESS) {
