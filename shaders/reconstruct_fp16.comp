@@ -22,6 +22,8 @@ layout(push_constant) uniform Frame {
   uint frame_a;
   uint frame_b;
   float weight;
+  float scale_a;  // the products of the normalised halves times this: c * b
+  float scale_b;
 } frame;
 
 float half_a_coefficient(uint i) { return unpackHalf2x16(coefficients_a[i >> 1u])[i & 1u]; }
@@ -31,24 +33,24 @@ float half_b_basis(uint i) { return unpackHalf2x16(basis_b[i >> 1u])[i & 1u]; }
 
 vec3 position_a(uint v) {
   const uint f = 3u * frame.frame_a;
-  vec3 p = vec3(mean_a[f], mean_a[f + 1u], mean_a[f + 2u]);
+  vec3 sum = vec3(0.0);
   for (uint k = 0u; k < frame.basis_used_a; ++k) {
     const float c = half_a_coefficient(v * frame.basis_count_a + k);
     const uint b = k * frame.row_a + f;
-    p += c * vec3(half_a_basis(b), half_a_basis(b + 1u), half_a_basis(b + 2u));
+    sum += c * vec3(half_a_basis(b), half_a_basis(b + 1u), half_a_basis(b + 2u));
   }
-  return p;
+  return vec3(mean_a[f], mean_a[f + 1u], mean_a[f + 2u]) + frame.scale_a * sum;
 }
 
 vec3 position_b(uint v) {
   const uint f = 3u * frame.frame_b;
-  vec3 p = vec3(mean_b[f], mean_b[f + 1u], mean_b[f + 2u]);
+  vec3 sum = vec3(0.0);
   for (uint k = 0u; k < frame.basis_used_b; ++k) {
     const float c = half_b_coefficient(v * frame.basis_count_b + k);
     const uint b = k * frame.row_b + f;
-    p += c * vec3(half_b_basis(b), half_b_basis(b + 1u), half_b_basis(b + 2u));
+    sum += c * vec3(half_b_basis(b), half_b_basis(b + 1u), half_b_basis(b + 2u));
   }
-  return p;
+  return vec3(mean_b[f], mean_b[f + 1u], mean_b[f + 2u]) + frame.scale_b * sum;
 }
 
 void main() {

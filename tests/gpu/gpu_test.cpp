@@ -162,33 +162,47 @@ TEST_F(GpuTest, BasisLimitMatchesReferenceWithFewerBases) {
   EXPECT_GT(full_vs_limited, 1e-3) << "the limit must change the result (the extra bases are not zero)";
 }
 
+// Property: fp16 storage stays within its bound in any model units (the coefficients and the mean
+// scaled by 1e-9 .. 1e10: halves scaled only to balance the two arrays went subnormal or
+// overflowed at the ends).
 TEST_F(GpuTest, Fp16StorageWithinItsBound) {
-  const SyntheticAsset asset = multi_segment_asset();
-  test::MemorySegmentSource source(asset.layout, asset.segments);
-  vk::GpuDecodeOptions options;
-  options.precision = vk::StoragePrecision::fp16;
-  Result<std::vector<float>> frames = vk::reconstruct_clip_gpu(gpu(), asset.topology, source, 0, options);
-  ASSERT_TRUE(frames.ok()) << frames.error().describe();
-  const size_t frame_floats = size_t(asset.layout.vertex_count) * 3;
   double worst_ratio = 0.0;
-  for (uint32_t f = 0; f < asset.layout.clips[0].frame_count; ++f) {
-    Result<FrameSample> s = sample_clip(asset.layout, 0, f / 30.0, false);
-    ASSERT_TRUE(s.ok());
-    const DecodedSegment& seg = asset.segments[s->segment0];
-    const std::vector<double> expected = test::reference_frame(seg, s->frame0);
-    for (uint32_t v = 0; v < seg.vertex_count; ++v)
-      for (uint32_t a = 0; a < 3; ++a) {
-        // Each half has relative error <= 2^-11 (the product <= 2^-10 after rescaling), plus
-        // the fp32 accumulation.
-        double magnitude = 0.0;
-        for (uint32_t k = 0; k < seg.basis_count; ++k)
-          magnitude += std::fabs(double(seg.coefficients[v * seg.basis_count + k]) *
-                                 seg.basis[k * 3 * seg.frame_count + 3 * s->frame0 + a]);
-        const double bound = magnitude * std::ldexp(1.0, -10) * 1.01 + 1e-6 * asset.size;
-        const double error = std::fabs(double((*frames)[f * frame_floats + 3 * v + a]) - expected[3 * v + a]);
-        EXPECT_LE(error, bound) << "frame " << f << " vertex " << v;
-        worst_ratio = std::max(worst_ratio, error / bound);
-      }
+  for (double units : {1e-9, 1.0, 1e10}) {
+    SyntheticAsset asset = multi_segment_asset();
+    for (DecodedSegment& segment : asset.segments) {
+      for (float& c : segment.coefficients) c = float(c * units);
+      for (float& m : segment.mean) m = float(m * units);
+    }
+    asset.size *= units;
+    test::MemorySegmentSource source(asset.layout, asset.segments);
+    vk::GpuDecodeOptions options;
+    options.precision = vk::StoragePrecision::fp16;
+    Result<std::vector<float>> frames = vk::reconstruct_clip_gpu(gpu(), asset.topology, source, 0, options);
+    ASSERT_TRUE(frames.ok()) << frames.error().describe();
+    const size_t frame_floats = size_t(asset.layout.vertex_count) * 3;
+    for (uint32_t f = 0; f < asset.layout.clips[0].frame_count; ++f) {
+      Result<FrameSample> s = sample_clip(asset.layout, 0, f / 30.0, false);
+      ASSERT_TRUE(s.ok());
+      const DecodedSegment& seg = asset.segments[s->segment0];
+      const std::vector<double> expected = test::reference_frame(seg, s->frame0);
+      double max_c = 0.0, max_b = 0.0;
+      for (float c : seg.coefficients) max_c = std::max(max_c, double(std::fabs(c)));
+      for (float b : seg.basis) max_b = std::max(max_b, double(std::fabs(b)));
+      for (uint32_t v = 0; v < seg.vertex_count; ++v)
+        for (uint32_t a = 0; a < 3; ++a) {
+          // Each half has relative error <= 2^-11 (the product <= 2^-10), or absolute error 2^-25
+          // of its array's largest magnitude where it is subnormal; plus the fp32 accumulation.
+          double magnitude = 0.0;
+          for (uint32_t k = 0; k < seg.basis_count; ++k)
+            magnitude += std::fabs(double(seg.coefficients[v * seg.basis_count + k]) *
+                                   seg.basis[k * 3 * seg.frame_count + 3 * s->frame0 + a]);
+          const double bound = magnitude * std::ldexp(1.0, -10) * 1.01 +
+                               std::ldexp(1.0, -24) * max_c * max_b * seg.basis_count + 1e-6 * asset.size;
+          const double error = std::fabs(double((*frames)[f * frame_floats + 3 * v + a]) - expected[3 * v + a]);
+          EXPECT_LE(error, bound) << "units " << units << " frame " << f << " vertex " << v;
+          worst_ratio = std::max(worst_ratio, error / bound);
+        }
+    }
   }
   RecordProperty("fp16_worst_error_over_bound", std::to_string(worst_ratio));
 }

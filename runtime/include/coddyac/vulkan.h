@@ -65,9 +65,11 @@ struct DeviceContext {
 };
 
 enum class StoragePrecision {
-  fp32,  // exact: the GPU sums the same floats as DecodedSegment::reconstruct_frame
-  fp16,  // coefficients and basis as IEEE half (mean stays fp32): half the memory; per vertex
-         // error bounded by about 2^-10 * sum_k |c_k * b_k| (see tests/gpu)
+  fp32,  // the same floats as DecodedSegment::reconstruct_frame, summed in fp32 (bit-exact
+         // equality is not promised: the order and fusing of the GPU's operations may differ)
+  fp16,  // coefficients and basis as IEEE half (mean stays fp32), each array normalised to a
+         // largest magnitude of 1 (any model units): half the memory; per vertex error bounded
+         // by about 2^-10 * sum_k |c_k * b_k| + 2^-24 * max|c| * max|b| * K (see tests/gpu)
 };
 
 struct GpuAssetOptions {

@@ -339,19 +339,22 @@ Result<void> GpuAsset::upload_segment(uint32_t segment, const DecodedSegment& de
     std::memcpy(bytes + gpu.offsets[0], decoded.coefficients.data(), counts[0] * 4);
     std::memcpy(bytes + gpu.offsets[1], decoded.basis.data(), counts[1] * 4);
   } else {
-    // c * b is what the shader needs: rescale coefficients by 1/scale and basis by scale so both
-    // have the same largest magnitude, which keeps them inside half's range for any model size.
-    float max_c = 0.0f, max_b = 0.0f;
-    for (float c : decoded.coefficients) max_c = std::max(max_c, std::fabs(c));
-    for (float b : decoded.basis) max_b = std::max(max_b, std::fabs(b));
-    const float scale = (max_c > 0.0f && max_b > 0.0f) ? std::sqrt(max_c / max_b) : 1.0f;
-    auto pack = [](uint8_t* out, const std::vector<float>& values, float factor) {
+    // Both arrays normalised to a largest magnitude of 1, so that halves keep their full
+    // precision (and never overflow or go subnormal early) whatever the model's units; the
+    // shader multiplies the sum of the products by their two maxima, in fp32.
+    double max_c = 0.0, max_b = 0.0;
+    for (float c : decoded.coefficients) max_c = std::max(max_c, double(std::fabs(c)));
+    for (float b : decoded.basis) max_b = std::max(max_b, double(std::fabs(b)));
+    if (!(max_c > 0.0)) max_c = 1.0;
+    if (!(max_b > 0.0)) max_b = 1.0;
+    auto pack = [](uint8_t* out, const std::vector<float>& values, double factor) {
       std::vector<uint16_t> halves(values.size() + 1, 0);
-      for (size_t i = 0; i < values.size(); ++i) halves[i] = float_to_half(values[i] * factor);
+      for (size_t i = 0; i < values.size(); ++i) halves[i] = float_to_half(float(double(values[i]) * factor));
       std::memcpy(out, halves.data(), align_up(values.size() * 2, 4));
     };
-    pack(bytes + gpu.offsets[0], decoded.coefficients, 1.0f / scale);
-    pack(bytes + gpu.offsets[1], decoded.basis, scale);
+    pack(bytes + gpu.offsets[0], decoded.coefficients, 1.0 / max_c);
+    pack(bytes + gpu.offsets[1], decoded.basis, 1.0 / max_b);
+    gpu.product_scale = float(max_c * max_b);
   }
   std::memcpy(bytes + gpu.offsets[2], decoded.mean.data(), counts[2] * 4);
 

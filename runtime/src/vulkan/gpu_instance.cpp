@@ -65,6 +65,8 @@ Result<ReconstructPush> prepare_frame(const GpuAsset::Impl& asset, const Instanc
   push.frame_a = s.frame0;
   push.frame_b = s.frame1;
   push.weight = s.weight;
+  push.scale_a = a.product_scale;
+  push.scale_b = b.product_scale;
   return push;
 }
 

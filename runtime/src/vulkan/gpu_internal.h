@@ -21,6 +21,7 @@ struct ReconstructPush {
   uint32_t row_a, row_b;
   uint32_t frame_a, frame_b;
   float weight;
+  float scale_a, scale_b;  // fp16 storage: the factor the normalised products are multiplied by
 };
 
 // One uploaded segment: one buffer holding three aligned regions (coefficients, basis, mean).
@@ -30,6 +31,7 @@ struct GpuSegment {
   VkDeviceSize ranges[3] = {};
   uint32_t frame_count = 0;
   uint32_t basis_count = 0;
+  float product_scale = 1.0f;  // fp16: largest |coefficient| x largest |basis value|
 };
 
 struct GpuAsset::Impl {
