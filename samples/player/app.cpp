@@ -221,9 +221,9 @@ Result<void> App::execute(const Command& c) {
     if (!parse_float(c.args[0], f) || std::abs(f) > 64) return bad("expected a speed in -64..64");
     speed_ = f;
   } else if (name == "faster") {
-    speed_ = std::min(speed_ * 2.0f, 64.0f);
+    speed_ = std::copysign(std::min(std::abs(speed_) * 2.0f, 64.0f), speed_);  // the direction stays
   } else if (name == "slower") {
-    speed_ = std::max(speed_ * 0.5f, 1.0f / 64.0f);
+    speed_ = std::copysign(std::max(std::abs(speed_) * 0.5f, 1.0f / 64.0f), speed_);
   } else if (name == "quality") {
     if (c.args.empty()) {
       quality_ = (quality_ + 1) % kQualityLevels;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 namespace coddyac::player {
 
@@ -81,24 +82,43 @@ Result<void> run_headless(const Options& options, const std::vector<TimedCommand
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
     if (ec) return make_error(ErrorCode::io, options.out_dir + ": " + ec.message());
+    // File names from the entries' labels; a label another entry took gets the entry's index.
+    std::set<std::string> labels;
+    std::vector<std::string> names(app->entry_count());
     for (size_t entry = 0; entry < app->entry_count(); ++entry) {
+      names[entry] = options.entries[entry].label;
+      std::string suffix(1, '_');
+      suffix += std::to_string(entry);
+      while (!labels.insert(names[entry]).second) names[entry].append(suffix);
+    }
+    bool done = false;  // --max-frames reached or the script quit: every entry stops
+    for (size_t entry = 0; entry < app->entry_count() && !done; ++entry) {
       CODDYAC_TRY(start_entry(entry));
       const uint32_t frame_count = app->animation().clips()[app->clip()].frame_count;
+      if (options.first_frame >= frame_count)
+        return make_error(ErrorCode::invalid_argument, options.entries[entry].path + ": --frames starts at " +
+                                                           std::to_string(options.first_frame) + ", the clip has " +
+                                                           std::to_string(frame_count) + " frames");
       const uint32_t last = std::min(options.last_frame, frame_count - 1);
-      for (uint32_t frame = options.first_frame; frame <= last; ++frame) {
+      for (uint32_t frame = options.first_frame; frame <= last && !done; ++frame) {
+        if (options.max_frames >= 0 && rendered >= uint64_t(options.max_frames)) {
+          done = true;
+          break;
+        }
         app->seek_frame(frame);
         CODDYAC_TRY(run_script());  // after the seek, so that a script may move the playback
+        if (app->quit_requested()) {
+          done = true;
+          break;
+        }
         Result<RgbaImage> image = render_frame(**context, *app, **target, options.overlay_in_headless);
         if (!image) return image.error();
         char name[64];
         std::snprintf(name, sizeof(name), "_%04u.png", frame);
-        const std::string path =
-            (std::filesystem::path(options.out_dir) / (options.entries[entry].label + name)).string();
+        const std::string path = (std::filesystem::path(options.out_dir) / (names[entry] + name)).string();
         CODDYAC_TRY(write_png(path, *image));
         std::printf("%s\n", path.c_str());
         ++rendered;
-        if (options.max_frames >= 0 && rendered >= uint64_t(options.max_frames)) break;
-        if (app->quit_requested()) break;
       }
     }
   }

@@ -38,6 +38,8 @@ bool parse_u32(const std::string& s, uint32_t& out) {
 }  // namespace
 
 Result<std::vector<PlaylistEntry>> read_playlist(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return make_error(ErrorCode::io, path + ": not a playlist file");
   std::ifstream file(path);
   if (!file) return make_error(ErrorCode::io, path + ": cannot read the playlist");
   const std::filesystem::path base = std::filesystem::path(path).parent_path();
@@ -126,6 +128,7 @@ Result<Options> parse_options(int argc, char** argv) {
   if (!playlist.empty()) {
     Result<std::vector<PlaylistEntry>> listed = read_playlist(playlist);
     if (!listed) return listed.error();
+    if (listed->empty()) return fail(playlist + ": the playlist lists no file");
     options.entries.insert(options.entries.end(), listed->begin(), listed->end());
   }
   if (demo || options.entries.empty()) options.entries.push_back({"", "demo"});

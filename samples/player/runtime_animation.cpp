@@ -41,7 +41,7 @@ class RuntimeAnimation final : public Animation {
  public:
   Result<void> open(const VulkanContext& context, const std::string& path) {
     Result<Asset> asset = Asset::open_file(path);
-    if (!asset) return make_error(asset.error().code, path + ": " + asset.error().message);
+    if (!asset) return asset.error();  // its message names the file
     Result<std::shared_ptr<AssetSegmentSource>> source = AssetSegmentSource::create(*asset);
     if (!source) return make_error(source.error().code, path + ": " + source.error().message);
     topology_ = (*source)->topology();
@@ -104,10 +104,12 @@ class RuntimeAnimation final : public Animation {
     const uint64_t stale_before = player_->stats().frames_stale;
     player_->record(cmd);
     const vk::Player::Stats stats = player_->stats();
-    if (wait_checked_ && stats.frames_stale != stale_before) {
-      std::string reason = stats.streamer.last_error.empty() ? "its segments are not resident" : stats.streamer.last_error;
-      return make_error(ErrorCode::internal, "the requested frame could not be reconstructed: " + reason);
-    }
+    // A segment that does not decode is a damaged file, in the window as headless (the window
+    // would otherwise go on showing nothing).
+    if (stats.streamer.decode_failures > 0)
+      return make_error(ErrorCode::corrupt, info_.name + ": " + stats.streamer.last_error);
+    if (wait_checked_ && stats.frames_stale != stale_before)
+      return make_error(ErrorCode::internal, "the requested frame could not be reconstructed: its segments are not resident");
     wait_checked_ = false;
     return {};
   }

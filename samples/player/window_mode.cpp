@@ -207,6 +207,7 @@ Result<void> run_window(const Options& options, const std::vector<TimedCommand>&
   size_t next_command = 0;
   uint32_t slot_index = 0;
   while (!glfwWindowShouldClose(window)) {
+    if (options.max_frames >= 0 && frame >= uint64_t(options.max_frames)) break;  // before rendering: 0 renders none
     glfwPollEvents();
     while (next_command < script.size() && script[next_command].frame <= frame)
       input.commands.push_back(script[next_command++].command);
@@ -293,7 +294,6 @@ Result<void> run_window(const Options& options, const std::vector<TimedCommand>&
 
     slot_index = (slot_index + 1) % kFramesInFlight;
     ++frame;
-    if (options.max_frames >= 0 && frame >= uint64_t(options.max_frames)) break;
   }
   std::printf("coddyac-player: %llu frames\n", static_cast<unsigned long long>(frame));
   vkDeviceWaitIdle(device);

@@ -275,6 +275,52 @@ TEST(PlayerHeadlessSample, ContactSheetHasARowPerPlaylistEntry) {
   EXPECT_EQ(image.height, 2u * 96u);
 }
 
+// --max-frames counts over every entry (and stops before rendering), entries with one name get
+// files of their own, frames past a clip's end and empty or unreadable playlists are errors.
+TEST(PlayerHeadlessSample, MaxFramesSpansEntriesAndNamesStayApart) {
+  const fs::path dir = fresh_dir();
+  const fs::path cmp = cooked_sample(dir);
+  SKIP_WITHOUT_SAMPLE(cmp);
+  std::ofstream(dir / "twice.txt") << "sample.cmp\nsample.cmp\n";
+  const fs::path out = dir / "out";
+  RunResult r = run(player() + " --headless --size 64x64 --frames 0:1 --max-frames 3 --playlist " +
+                        quote((dir / "twice.txt").string()) + " --out " + quote(out.string()),
+                    dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "sample_0000.png") && fs::exists(out / "sample_0001.png"));
+  EXPECT_TRUE(fs::exists(out / "sample_1_0000.png")) << "the second entry's own name";
+  EXPECT_FALSE(fs::exists(out / "sample_1_0001.png")) << "--max-frames 3 across both entries";
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(out)) files += entry.path().extension() == ".png";
+  EXPECT_EQ(files, 3u);
+
+  RunResult none = run(player() + " --headless --size 64x64 --max-frames 0 --out " + quote((dir / "none").string()) + " " +
+                           quote(cmp.string()),
+                       dir);
+  EXPECT_EQ(none.status, 0) << none.output;
+  EXPECT_TRUE(!fs::exists(dir / "none") || fs::is_empty(dir / "none")) << "--max-frames 0 renders nothing";
+
+  RunResult past = run(player() + " --headless --size 64x64 --frames 500:600 --out " + quote(out.string()) + " " +
+                           quote(cmp.string()),
+                       dir);
+  EXPECT_NE(past.status, 0) << past.output;
+  EXPECT_NE(past.output.find("--frames starts at 500"), std::string::npos) << past.output;
+  std::ofstream(dir / "empty.txt") << "# nothing\n";
+  RunResult empty = run(player() + " --headless --playlist " + quote((dir / "empty.txt").string()) + " --out " +
+                            quote(out.string()),
+                        dir);
+  EXPECT_NE(empty.status, 0) << empty.output;
+  EXPECT_NE(empty.output.find("lists no file"), std::string::npos) << empty.output;
+  RunResult folder = run(player() + " --headless --playlist " + quote(dir.string()) + " --out " + quote(out.string()), dir);
+  EXPECT_NE(folder.status, 0) << folder.output;
+  // A PNG that cannot be written is an error (the device is full), not a file cut short.
+  if (fs::exists("/dev/full")) {
+    RunResult full = run(player() + " --headless --demo --size 64x64 --contact-sheet /dev/full", dir);
+    EXPECT_EQ(full.status, 1) << full.output;
+    EXPECT_NE(full.output.find("could not write"), std::string::npos) << full.output;
+  }
+}
+
 // The window: swapchain, input through the script (play, step, rotate, zoom, quality, points,
 // help, a click on the playlist, resize: a swapchain rebuild, switching playlist entries and
 // clips), clean exit.
