@@ -35,7 +35,7 @@ if [[ -n "${DISPLAY:-}" && -z "${CI:-}" ]]; then
   "$PLAYER" "${PLAYLIST[@]}"
 else
   echo "== no display: rendering headless to $OUT/sample-frames"
-  export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}"
+  export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-$(ls /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -n 1)}"
   "$PLAYER" --headless --frames 0:7 --size 640x480 --out "$OUT/sample-frames" "${PLAYLIST[@]}"
   "$PLAYER" --headless --size 320x240 --contact-sheet "$OUT/contact-sheet.png" "${PLAYLIST[@]}"
   echo "wrote $OUT/sample-frames and $OUT/contact-sheet.png"

@@ -40,7 +40,7 @@ stage "setup"
 bash scripts/setup.sh
 
 # Vulkan tests run on lavapipe (software) with the validation layer; no display needed.
-export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}"
+export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-$(ls /usr/share/vulkan/icd.d/lvp_icd.*.json 2>/dev/null | head -n 1)}"
 
 stage "build (Release, -Werror)"
 bash scripts/build.sh
@@ -72,9 +72,17 @@ if [[ -f tests/fuzz/CMakeLists.txt ]]; then
   # and ASan, minutes on two cores, and is built when the seeds are (tests/fuzz/README.md).
   cmake --build build-fuzz --parallel "$JOBS" --target fuzz_asset fuzz_connectivity fuzz_geometry fuzz_gltf
   fuzz_log="$(mktemp)"
-  bash tests/fuzz/run_fuzzers.sh build-fuzz "$FUZZ_SECONDS" 2>&1 | tee "$fuzz_log"
-  PASSED=$((PASSED + $(grep -cE '^fuzz .* ok$' "$fuzz_log" || true)))
+  fuzz_status=0
+  bash tests/fuzz/run_fuzzers.sh build-fuzz "$FUZZ_SECONDS" 2>&1 | tee "$fuzz_log" || fuzz_status=$?
+  fuzz_ok="$(grep -cE '^fuzz .* ok$' "$fuzz_log" || true)"
+  fuzz_all="$(grep -cE '^fuzz ' "$fuzz_log" || true)"
+  PASSED=$((PASSED + fuzz_ok))
+  FAILED=$((FAILED + fuzz_all - fuzz_ok))
   rm -f "$fuzz_log"
+  if ((fuzz_status != 0)); then
+    echo "$PASSED passed, $FAILED failed"
+    exit "$fuzz_status"
+  fi
 fi
 
 echo
