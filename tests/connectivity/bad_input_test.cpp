@@ -61,6 +61,20 @@ TEST(ConnectivityBadInput, EveryTruncationFailsCleanly) {
   EXPECT_FALSE(decode_connectivity(std::span(bytes.data(), 16)).ok());
 }
 
+// Property: the decoder reads exactly the encoder's bytes; a byte appended is refused (the .cmp
+// checksums cover a chunk, not whether its stream ends where the chunk does).
+TEST(ConnectivityBadInput, BytesAfterTheStreamAreRefused) {
+  std::vector<uint8_t> bytes = encoded_small_mesh();
+  ASSERT_TRUE(decode_connectivity(bytes).ok());
+  for (uint8_t extra : {uint8_t(0), uint8_t(0xA5)}) {
+    std::vector<uint8_t> longer = bytes;
+    longer.push_back(extra);
+    auto decoded = decode_connectivity(longer);
+    ASSERT_FALSE(decoded.ok());
+    EXPECT_NE(decoded.error().message.find("1 bytes after the stream"), std::string::npos) << decoded.error().message;
+  }
+}
+
 TEST(ConnectivityBadInput, EverySingleBitFlip) {
   const std::vector<uint8_t> bytes = encoded_small_mesh();
   for (size_t bit = 0; bit < bytes.size() * 8; ++bit) {

@@ -424,6 +424,10 @@ Result<DecodedConnectivity> decode_connectivity(std::span<const uint8_t> bytes, 
     return make_error(ErrorCode::limit_exceeded, "connectivity: " + std::to_string(out.input_vertex.size()) +
                                                      " decoded vertices, limit " + std::to_string(limits.max_vertices));
   }
+  // The decoder reads exactly the bytes the encoder wrote: anything else is a damaged stream.
+  if (decoder.bytes_consumed() != payload.size())
+    return corrupt(std::to_string(payload.size() - std::min(payload.size(), decoder.bytes_consumed())) +
+                   " bytes after the stream");
   return out;
 }
 

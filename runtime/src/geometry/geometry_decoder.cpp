@@ -30,8 +30,9 @@ float read_f32(const uint8_t* in) {
 
 bool valid_step(float step) { return std::isfinite(step) && step > 0.0f; }
 
-// One coefficient stream: its columns (coefficients k = s, s + S, ...) in its own arrays, so that
-// streams decoded on different threads never write the same cache line.
+// One coefficient stream: its columns (the contiguous block of coefficients k = first[s] ..
+// first[s + 1] - 1, StreamLayout) in its own arrays, so that streams decoded on different threads
+// never write the same cache line.
 struct CoefficientStream {
   entropy::RangeDecoder decoder;
   uint32_t columns = 0;

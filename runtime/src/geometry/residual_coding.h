@@ -6,7 +6,8 @@
 // (model by c); then h - 1 >= 1 as an Elias-gamma code: its bit width in unary (adaptive, by c
 // and position), the bit below the leading one adaptive, the rest direct; then the s low bits of
 // |r| (adaptive by position); then the sign when r != 0, adaptive by a sign context (see
-// vertex_prediction.h sign_context; 0 for the temporal vectors). Small residuals, the common case at the
+// vertex_prediction.h sign_context; temporal_coding.cpp temporal_sign_context for the temporal
+// vectors). Small residuals, the common case at the
 // rates the codec works at, take one to three binary decisions; large ones get a shift.
 #pragma once
 
