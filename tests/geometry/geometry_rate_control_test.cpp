@@ -64,6 +64,32 @@ TEST(GeometryRateControl, TightTargetsAreMetWithoutOvershooting) {
   }
 }
 
+// Property: a mesh far from the origin for its size (here 100 diagonals: at the finest steps its
+// mean leaves the coder's range) still meets the target, animated or static.
+TEST(GeometryRateControl, MeshFarFromTheOriginMeetsTheTarget) {
+  for (bool animated : {true, false}) {
+    SCOPED_TRACE(animated ? "animated" : "static");
+    Data d = make_data(12, 12, 16);
+    if (!animated)
+      for (uint32_t f = 1; f < d.frames; ++f)
+        std::copy_n(d.positions.begin(), size_t(d.mesh.vertex_count) * 3, d.positions.begin() + size_t(f) * d.mesh.vertex_count * 3);
+    float low[3] = {1e30f, 1e30f, 1e30f}, high[3] = {-1e30f, -1e30f, -1e30f};
+    for (size_t i = 0; i < d.positions.size(); ++i) {
+      low[i % 3] = std::min(low[i % 3], d.positions[i]);
+      high[i % 3] = std::max(high[i % 3], d.positions[i]);
+    }
+    const float diagonal = std::sqrt((high[0] - low[0]) * (high[0] - low[0]) + (high[1] - low[1]) * (high[1] - low[1]) +
+                                     (high[2] - low[2]) * (high[2] - low[2]));
+    for (size_t i = 0; i < d.positions.size(); i += 3) d.positions[i] += 100.0f * diagonal;
+    for (double target : {0.2, 5.0}) {
+      SCOPED_TRACE(target);
+      auto r = cooker::encode_geometry_for_error(d.view(), d.connectivity, target);
+      ASSERT_TRUE(r) << r.error().describe();
+      EXPECT_LE(r->kg_error_percent, target);
+    }
+  }
+}
+
 // Property: with vertex weights (welded seams), the target holds for the KG error over the
 // source vertices, each weighted vertex repeated as often as its weight says, and is approached
 // (not met by a wide margin); the weights are checked.

@@ -4,6 +4,7 @@
 // is byte-identical for any thread count, and bad input fails with status 1 leaving no output.
 #include "common/test_assets.h"
 
+#include <coddyac/asset.h>
 #include <coddyac/cooker/container_writer.h>
 #include <coddyac/cooker/cook.h>
 #include <coddyac/cooker/obj_import.h>
@@ -11,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <unistd.h>
@@ -389,6 +391,52 @@ TEST_F(ToolsTest, CoordinateRangeAndSizeLimits) {
   auto imported = coddyac::cooker::import_obj_sequence(three.string(), options);
   ASSERT_FALSE(imported.ok());
   EXPECT_EQ(imported.error().code, coddyac::ErrorCode::limit_exceeded);
+}
+
+// Property: an OBJ sequence's texture coordinates reach the asset, each source vertex its own
+// (they had all come out 0); a vertex with two of them (a seam the format cannot split) drops
+// them with a warning.
+TEST_F(ToolsTest, ObjTextureCoordinatesReachTheAsset) {
+  const float uv[4][2] = {{0.125f, 0.25f}, {0.75f, 0.0f}, {1.0f, 0.875f}, {0.5f, 0.5f}};
+  auto write_frames = [&](const fs::path& folder, const char* faces) {
+    fs::create_directories(folder);
+    for (int f = 1; f <= 2; ++f) {
+      std::ofstream obj(folder / (std::to_string(f) + ".obj"));
+      obj << "v 0 0 0\nv 1 0 " << f << "\nv 1 1 0\nv 0 1 0\n";
+      for (const auto& t : uv) obj << "vt " << t[0] << " " << t[1] << "\n";
+      obj << faces;
+    }
+  };
+  const fs::path quad = dir_ / "quad";
+  write_frames(quad, "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n");
+  auto imported = coddyac::cooker::import_obj_sequence(quad.string());
+  ASSERT_TRUE(imported.ok()) << imported.error().describe();
+  ASSERT_EQ(imported->texcoords.size(), 8u);
+  for (int v = 0; v < 4; ++v) {
+    EXPECT_EQ(imported->texcoords[2 * v], uv[v][0]) << "vertex " << v;
+    EXPECT_EQ(imported->texcoords[2 * v + 1], uv[v][1]) << "vertex " << v;
+  }
+  const fs::path cmp = dir_ / "quad.cmp";
+  ToolRun cooked = run(CODDYAC_COOK_TOOL, {quad.string(), "-o", cmp.string(), "--quiet"});
+  ASSERT_EQ(cooked.status, 0) << cooked.output;
+  auto asset = coddyac::Asset::open_file(cmp.string());
+  ASSERT_TRUE(asset.ok()) << asset.error().describe();
+  auto topology = asset->decode_topology();
+  ASSERT_TRUE(topology.ok()) << topology.error().describe();
+  ASSERT_EQ(topology->texcoords.size(), size_t(topology->render_vertex_count()) * 2);
+  for (uint32_t s = 0; s < 4; ++s) {
+    const uint32_t r = topology->source_to_render[s];
+    EXPECT_EQ(topology->texcoords[2 * r], uv[s][0]) << "source vertex " << s;
+    EXPECT_EQ(topology->texcoords[2 * r + 1], uv[s][1]) << "source vertex " << s;
+  }
+
+  const fs::path seam = dir_ / "seam";
+  write_frames(seam, "f 1/1 2/2 3/3\nf 1/4 3/3 4/4\n");
+  auto seamed = coddyac::cooker::import_obj_sequence(seam.string());
+  ASSERT_TRUE(seamed.ok()) << seamed.error().describe();
+  EXPECT_TRUE(seamed->texcoords.empty());
+  EXPECT_TRUE(std::any_of(seamed->warnings.begin(), seamed->warnings.end(),
+                          [](const std::string& w) { return w.find("several texture coordinates") != std::string::npos; }));
 }
 
 // Property: outputs that would overwrite the input or each other are refused as usage errors

@@ -260,8 +260,8 @@ Result<SourceAnimation> import_obj_sequence(const std::string& directory, const 
                                                            std::to_string(options.max_position_bytes) + ")");
         }
         animation.vertex_count = vertex_count;
+        animation.texcoords = vertex_texcoords(*frame, animation.warnings);  // reads the faces: before they move
         animation.triangles = std::move(frame->triangles);
-        animation.texcoords = vertex_texcoords(*frame, animation.warnings);
         animation.positions.reserve(size_t(total) * vertex_count * 3);
       } else {
         if (vertex_count != animation.vertex_count) {

@@ -127,7 +127,7 @@ class Search {
       bool have_previous = false;
       for (int step = 0; step < kRoundedSecantSteps; ++step) {
         const std::optional<double> e = error_at(x);
-        if (!e) return std::nullopt;  // values beyond the coder's range here are beyond it at every smaller D
+        if (!e) break;  // values beyond the coder's range: the bisection below finds where they end
         const bool fit = *e <= goal;
         if (fit)
           fit_log = std::max(fit_log, x);
@@ -156,6 +156,18 @@ class Search {
       const std::optional<double> e = error_at(log_step);
       return e && *e <= goal;
     };
+    if (!error_at(lo)) {
+      // A mesh far from the origin for its size: at the finest steps its mean (or coefficients)
+      // leave the coder's range. They stay in it from some step on: search from there.
+      if (!error_at(hi)) return std::nullopt;
+      double out = lo;
+      for (int i = 0; i < kBisectionSteps; ++i) {
+        const double mid = 0.5 * (out + hi);
+        (error_at(mid) ? hi : out) = mid;
+      }
+      lo = hi;
+      hi = max_log;
+    }
     if (!fits(lo)) return std::nullopt;
     if (fits(hi)) return std::exp(hi);
     for (int i = 0; i < kBisectionSteps; ++i) {
@@ -384,9 +396,18 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
   }
 
   // Exact check by decoding; shrink the steps while the estimate was too optimistic.
+  std::optional<Result<GeometryEncodeResult>> closest;  // the last exact check, when the steps then shrank
   for (int attempt = 0;; ++attempt) {
     auto bytes = search->encode(best.basis_count, best.coefficient_step, best.basis_step);
-    if (!bytes) return bytes.error();
+    if (!bytes) {
+      // Steps so fine that values leave the coder's range (a mesh far from the origin for its
+      // size): the closest file already made, else coarser steps.
+      if (closest) return std::move(*closest);
+      if (attempt >= 60 || best.coefficient_step >= kMaxStep) return bytes.error();
+      best.coefficient_step = std::min(kMaxStep, best.coefficient_step * 2.0);
+      best.basis_step = std::min(kMaxStep, best.basis_step * 2.0);
+      continue;
+    }
     GeometryParams params{best.basis_count, best.coefficient_step, best.basis_step};
     auto result = finish_encoding(frames, *plan, std::move(*bytes), params, pca.period, denominator, threads);
     if (!result) return result;
@@ -412,7 +433,8 @@ Result<GeometryEncodeResult> encode_geometry_for_error(const SegmentFrames& fram
       return result;
     }
     if (attempt >= 30 || best.coefficient_step <= kMinStep) return result;
-    double shrink = std::clamp(target_kg_error_percent / result->kg_error_percent, 0.5, 0.97);
+    closest = std::move(result);
+    double shrink = std::clamp(target_kg_error_percent / (*closest)->kg_error_percent, 0.5, 0.97);
     best.coefficient_step = std::max(kMinStep, best.coefficient_step * shrink);
     best.basis_step = std::max(kMinStep, best.basis_step * shrink);
   }
