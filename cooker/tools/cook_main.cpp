@@ -39,7 +39,7 @@ constexpr const char* kUsage =
     "  --dump-frames FILE   write the input frames: float32 LE, frames x source vertices x 3\n"
     "  --threads N          worker threads (output is identical for any N; default 1)\n"
     "  --fast-decode        no per-row prediction fit: decodes 1.2-1.35x faster, files 7-17% larger\n"
-    "  --quiet              no progress bar\n";
+    "  --quiet              no progress bar and no summary (warnings and errors are still printed)\n";
 
 struct Arguments {
   std::string input, output, stats, dump_frames;
@@ -250,11 +250,10 @@ int run(int argc, char** argv) {
     bar.finish();
     return tools::fail(kTool, animation.error().message);
   }
-  if (!a.quiet) {
-    for (const std::string& warning : animation->warnings) {
-      bar.finish();
-      std::fprintf(stderr, "%s: warning: %s\n", kTool, warning.c_str());
-    }
+  // Warnings are printed even with --quiet: a build that cooks quietly must still hear them.
+  for (const std::string& warning : animation->warnings) {
+    bar.finish();
+    std::fprintf(stderr, "%s: warning: %s\n", kTool, warning.c_str());
   }
 
   cooker::CookOptions options;
@@ -285,11 +284,11 @@ int run(int argc, char** argv) {
     if (auto staged = outputs.stage(a.stats, bytes); !staged) return tools::fail(kTool, staged.error().message);
   }
   if (auto committed = outputs.commit(); !committed) return tools::fail(kTool, committed.error().message);
-  if (!a.quiet && a.have_bases && cooked->stats.max_bases < a.params.basis_count) {
+  if (a.have_bases && cooked->stats.max_bases < a.params.basis_count) {
     std::fprintf(stderr, "%s: warning: --bases %u is more than the data has: %u (a segment has at most min(vertices, 3 x frames))\n",
                  kTool, a.params.basis_count, cooked->stats.max_bases);
   }
-  if (!a.quiet && !a.have_bases && cooked->stats.kg_error_percent > a.error) {
+  if (!a.have_bases && cooked->stats.kg_error_percent > a.error) {
     // The file is the closest the cooker gets (every basis, the finest steps it tries); say so
     // rather than let a build believe the target was met.
     std::fprintf(stderr,

@@ -217,8 +217,9 @@ TEST_F(ToolsTest, SampleRoundTrip) {
 // says that the target was not met; a reachable target gives no such warning.
 TEST_F(ToolsTest, UnreachableTargetIsReported) {
   fs::path sample = make_sample(12);
-  ToolRun tight = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", (dir_ / "tight.cmp").string(), "--error", "0.000001"});
-  ASSERT_EQ(tight.status, 0) << tight.output;
+  ToolRun tight =
+      run(CODDYAC_COOK_TOOL, {sample.string(), "-o", (dir_ / "tight.cmp").string(), "--error", "0.000001", "--quiet"});
+  ASSERT_EQ(tight.status, 0) << tight.output;  // --quiet: the warning still shows
   EXPECT_NE(tight.output.find("warning: KG error"), std::string::npos) << tight.output;
   EXPECT_NE(tight.output.find("above the target 1e-06%"), std::string::npos) << tight.output;
   ToolRun loose = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", (dir_ / "loose.cmp").string(), "--error", "0.5"});
