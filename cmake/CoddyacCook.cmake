@@ -79,7 +79,6 @@ function(coddyac_cook)
       message(FATAL_ERROR "coddyac_cook: two sources cook to ${_output}; give them different names")
     endif()
     set(_stamp "${ARG_OUTPUT_DIR}/${_name}.cmp.options")
-    file(CONFIGURE OUTPUT "${_stamp}" CONTENT "${_options_text}\n")  # rewritten only on change
 
     set(_inputs "${_source_abs}")
     if(IS_DIRECTORY "${_source_abs}")
@@ -93,6 +92,17 @@ function(coddyac_cook)
       list(APPEND _inputs ${_external})
       # Re-run CMake when the .gltf changes, since that may change the list of external files.
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_source_abs}")
+    endif()
+    # The stamp holds the options and the list of inputs, rewritten only when one changes: a frame
+    # removed or renamed must re-cook too (a dependency that disappears does not make Ninja rebuild).
+    string(REPLACE ";" "\n" _input_lines "${_inputs}")
+    set(_stamp_text "${_options_text}\n${_input_lines}\n")
+    set(_old_stamp_text "")
+    if(EXISTS "${_stamp}")
+      file(READ "${_stamp}" _old_stamp_text)
+    endif()
+    if(NOT _old_stamp_text STREQUAL _stamp_text)
+      file(WRITE "${_stamp}" "${_stamp_text}")
     endif()
 
     set(_rule_outputs "${_output}")

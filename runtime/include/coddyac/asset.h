@@ -117,6 +117,7 @@ class Asset {
   static Result<Asset> open_file(const std::string& path, const AssetLimits& limits = {});
   // Takes ownership of the bytes.
   static Result<Asset> open_memory(std::vector<uint8_t> bytes, const AssetLimits& limits = {});
+  // Copies share the opened file; a moved-from Asset may only be assigned to or destroyed.
 
   uint32_t vertex_count() const;         // welded vertices
   uint32_t render_vertex_count() const;

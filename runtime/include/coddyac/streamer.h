@@ -68,6 +68,7 @@ class AssetSegmentSource final : public SegmentSource {
     return std::shared_ptr<AssetSegmentSource>(
         new AssetSegmentSource(std::move(asset), std::make_shared<const Topology>(std::move(topology.value()))));
   }
+  // With a topology decoded already (`topology` must be this asset's, not null).
   static std::shared_ptr<AssetSegmentSource> create(Asset asset, std::shared_ptr<const Topology> topology) {
     return std::shared_ptr<AssetSegmentSource>(new AssetSegmentSource(std::move(asset), std::move(topology)));
   }

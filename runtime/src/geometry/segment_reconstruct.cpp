@@ -23,8 +23,18 @@ namespace {
 constexpr uint32_t kLanes = 8;
 
 // Where the compiler and the platform allow it, an AVX2 + FMA clone is picked at load time (the
-// default build targets baseline x86-64, whose 4-wide SSE halves the throughput).
-#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(__SANITIZE_ADDRESS__)
+// default build targets baseline x86-64, whose 4-wide SSE halves the throughput). Not under the
+// sanitizers: the clone's resolver runs while the program loads, before their runtimes are up
+// (under ThreadSanitizer it crashed every program that links the decoder).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define CODDYAC_SANITIZED_BUILD 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define CODDYAC_SANITIZED_BUILD 1
+#endif
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__ELF__) && !defined(CODDYAC_SANITIZED_BUILD)
 #define CODDYAC_RECONSTRUCT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define CODDYAC_RECONSTRUCT_CLONES
