@@ -53,9 +53,11 @@ void sample_track(const KeyframeTrack& track, double t, double* out) {
   const uint32_t width = track.width;
   auto copy_key = [&](size_t k) { std::copy_n(key_value(track, k), width, out); };
   // Key times are float32: a key meant for a frame's time can sit a rounding step after it (30
-  // fps: 21 of 31 keys). Keys within kKeyTolerance (relative) of t count as reached, or a STEP
-  // channel would show the previous key on those frames.
-  const double reached = t + kKeyTolerance * std::max(1.0, std::fabs(t));
+  // fps: 21 of 31 keys). For STEP, keys within kKeyTolerance (relative) of t count as reached, or
+  // the channel would show the previous key on those frames. The interpolating modes need no
+  // tolerance (either side of such a key gives the same value to a rounding step).
+  const double reached =
+      track.interpolation == Interpolation::step ? t + kKeyTolerance * std::max(1.0, std::fabs(t)) : t;
   if (keys == 1 || reached <= track.times.front()) {
     copy_key(0);
   } else if (reached >= track.times.back()) {
