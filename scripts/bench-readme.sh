@@ -113,19 +113,24 @@ over the **source** vertices.
 - **bpfv**: bits / (source vertices x frames).
 - **KG error**: 100 |P - P'| / |P - c_f|, over all frames and vertices, c_f the centroid of frame f
   of the original (Karni & Gotsman); the cooker's \`kg_error_percent\`.
-- **Coddyac**: \`cook_animation\` at a target KG error, one segment per clip: the bytes are the
-  whole .cmp file coddyac-cook writes. Cook time includes the cooker's own verification decode.
+- **Coddyac**: \`cook_animation\` at a target KG error, one segment per clip, on the same positions
+  and triangles as the peers (the source's UVs, materials and images left out, which coddyac-cook
+  would keep): the bytes are the whole .cmp file of that cook. Cook time includes the cooker's own
+  verification decode.
   Decode: open + topology + every segment + CPU reconstruction of every frame in source order
   (in brackets: to the PCA form only, which is what a game uploads; reconstruction then runs in the
-  compute shader). GPU memory = 2 bytes (fp16) x sum over segments of (V*K + K*3F + 3F) + topology
-  (12 B per triangle, 4 B per render vertex, 8 more with UVs); fp32 doubles the first term.
+  compute shader). GPU memory (what a GPU asset holds with every segment resident, fp16 storage) =
+  sum over segments of 2 B x (V*K + K*3F) + 4 B x 3F (the mean stays fp32) + topology (u32 render
+  and welded triangles, the vertex-triangle adjacency, render to vertex map); per instance, 36 B
+  per render vertex more.
 - **Draco 1.5.5**: every frame on its own, Edgebreaker, encoding/decoding speed 0 (best
   compression), position quantization 8-14 bits; connectivity is in every frame (counted).
 - **meshoptimizer 0.18 + zstd -19**: triangles and vertices reordered once (vertex cache, then
   fetch; not timed), positions quantized per axis over the bounding box of all frames, vertex codec
   version 0 on each frame or on its difference to the previous frame, all frames as one zstd
   stream; index buffer once (meshopt index codec + zstd -19).
-- **zstd** on the raw fp32 frames (levels 19 and 3), index buffer as for meshoptimizer.
+- **zstd** on the raw fp32 frames (levels 19 and 3), index buffer with the meshopt index codec +
+  zstd -19 on the input triangle order.
 
 ## Coddyac at a target KG error of $target_error %
 

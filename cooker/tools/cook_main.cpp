@@ -38,7 +38,7 @@ constexpr const char* kUsage =
     "  --stats FILE.json    write statistics (sizes, rates, measured error)\n"
     "  --dump-frames FILE   write the input frames: float32 LE, frames x source vertices x 3\n"
     "  --threads N          worker threads (output is identical for any N; default 1)\n"
-    "  --fast-decode        no per-row prediction fit: decodes 1.2-1.35x faster, files 7-17% larger\n"
+    "  --fast-decode        no per-row prediction fit: decodes 1.2-1.35x faster, files 4-16% larger\n"
     "  --quiet              no progress bar and no summary (warnings and errors are still printed)\n";
 
 struct Arguments {

@@ -1,6 +1,7 @@
 // GPU reconstruction benchmarks on synthetic PCA segments (a 7k- and a 100k-vertex grid, 32
 // frames per segment, K = 16): time per reconstructed frame (positions + normals) on the device
-// of a HeadlessContext (lavapipe where VK_ICD_FILENAMES points at it), the CPU reference
+// of a HeadlessContext (the first Vulkan device the loader lists; VK_ICD_FILENAMES picks one, e.g.
+// lavapipe's /usr/share/vulkan/icd.d/lvp_icd.x86_64.json), the CPU reference
 // (DecodedSegment::reconstruct_frame) in ns per vertex-frame, and GPU memory per asset.
 #include <coddyac/vulkan.h>
 
@@ -11,7 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <map>
 
 namespace coddyac {
@@ -27,8 +27,6 @@ const Mesh kMeshes[] = {{"7k", 84, 84}, {"100k", 317, 317}};
 
 vk::HeadlessContext* gpu() {
   static std::unique_ptr<vk::HeadlessContext> context = [] {
-    const char* lavapipe = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
-    if (std::filesystem::exists(lavapipe)) setenv("VK_ICD_FILENAMES", lavapipe, 0);
     Result<std::unique_ptr<vk::HeadlessContext>> created = vk::HeadlessContext::create();
     if (!created) {
       std::fprintf(stderr, "gpu_bench: %s\n", created.error().describe().c_str());

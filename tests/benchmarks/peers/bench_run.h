@@ -32,11 +32,16 @@ struct BenchInput {
 };
 
 // GPU memory a Coddyac asset needs once decoded (computed from the decoded sizes, no GPU needed).
+// What a vk::GpuAsset holds (runtime/src/vulkan/gpu_asset.cpp), without the buffers' alignment
+// padding and without the per-instance vertex buffers.
 struct GpuMemory {
-  uint64_t pca_values = 0;      // sum over segments of V*K + K*3F + 3F
-  uint64_t topology_bytes = 0;  // render triangles (3 x u32) + render_to_vertex (u32) + texcoords (2 x fp32)
-  uint64_t fp32_bytes() const { return pca_values * 4 + topology_bytes; }
-  uint64_t fp16_bytes() const { return pca_values * 2 + topology_bytes; }
+  uint64_t pca_values = 0;      // sum over segments of V*K + K*3F: coefficients and basis (fp16 or fp32)
+  uint64_t mean_values = 0;     // sum over segments of 3F: the mean, fp32 in both precisions
+  uint64_t topology_bytes = 0;  // u32 each: render triangles (index buffer), welded triangles, the
+                                // vertex -> triangle adjacency (V + 1 offsets, a triangle per
+                                // corner), render_to_vertex
+  uint64_t fp32_bytes() const { return (pca_values + mean_values) * 4 + topology_bytes; }
+  uint64_t fp16_bytes() const { return pca_values * 2 + mean_values * 4 + topology_bytes; }
 };
 
 struct CoddyacDetails {

@@ -122,6 +122,7 @@ std::string to_json(const Report& report) {
            ", \"cook_reported_kg_error_percent\": " + json_number(d.cook_reported_kg_error_percent) +
            ", \"pca_decode_seconds\": " + json_number(d.pca_decode_seconds) +
            ", \"gpu_pca_values\": " + std::to_string(d.gpu.pca_values) +
+           ", \"gpu_mean_values\": " + std::to_string(d.gpu.mean_values) +
            ", \"gpu_topology_bytes\": " + std::to_string(d.gpu.topology_bytes) +
            ", \"gpu_bytes_fp32\": " + std::to_string(d.gpu.fp32_bytes()) +
            ", \"gpu_bytes_fp16\": " + std::to_string(d.gpu.fp16_bytes()) + "}";

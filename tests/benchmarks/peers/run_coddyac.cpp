@@ -65,14 +65,16 @@ Result<CodecRun> run_coddyac(const cooker::SourceAnimation& animation, const Ben
         reconstruct_seconds += reconstruct.seconds();
         // GPU memory: the decoded PCA form of each segment, as the compute shader reads it.
         details.gpu.pca_values += uint64_t(segment->vertex_count) * segment->basis_count +
-                                  uint64_t(segment->basis_count) * 3 * segment->frame_count + 3ull * segment->frame_count;
+                                  uint64_t(segment->basis_count) * 3 * segment->frame_count;
+        details.gpu.mean_values += 3ull * segment->frame_count;
       }
       clip_first_frame += clip.frame_count;
     }
     run.decode_seconds = watch.seconds();
     details.pca_decode_seconds = run.decode_seconds - reconstruct_seconds;
-    details.gpu.topology_bytes = uint64_t(topology->render_triangles.size()) * 4 +
-                                 uint64_t(topology->render_to_vertex.size()) * 4 + uint64_t(topology->texcoords.size()) * 4;
+    details.gpu.topology_bytes = (uint64_t(topology->render_triangles.size()) + topology->triangles.size() +
+                                  (uint64_t(topology->vertex_count) + 1) + topology->triangles.size() +
+                                  topology->render_to_vertex.size()) * 4;
     if (clip_first_frame != input.frame_count) {
       return make_error(ErrorCode::internal, "the asset has another frame count than the input");
     }
