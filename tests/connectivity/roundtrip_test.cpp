@@ -50,6 +50,29 @@ TEST(ConnectivityRoundTrip, EmptyMeshAndIsolatedVerticesOnly) {
   EXPECT_EQ(r.decoded.decoded_vertex_count(), 17u);
 }
 
+// Property: a vertex of huge valence round-trips. A bipyramid over a ring of 100,000 vertices,
+// numbered so that the vertex map's walk reaches a pole with all its ring neighbours new and out
+// of order (every other ring vertex of half the ring before it): that batch of the frontier is
+// sorted in n log n (an insertion sort had made it quadratic, seconds from a 600-byte stream).
+TEST(ConnectivityRoundTrip, VertexOfHugeValence) {
+  const uint32_t k = 100000;
+  std::vector<uint32_t> ring(k, 0);
+  uint32_t next = 0;
+  for (uint32_t i = k / 2; i < k; i += 2) ring[i] = next++;
+  const uint32_t top = next++;
+  for (uint32_t i = 0; i < k; ++i)
+    if (i < k / 2 || (i - k / 2) % 2 != 0) ring[i] = next++;
+  const uint32_t bottom = next++;
+  Mesh mesh;
+  mesh.vertex_count = next;
+  for (uint32_t i = 0; i < k; ++i) {
+    mesh.add(top, ring[(i + 1) % k], ring[i]);
+    mesh.add(bottom, ring[i], ring[(i + 1) % k]);
+  }
+  const RoundTrip out = round_trip(mesh, false);
+  EXPECT_EQ(out.decoded.triangles.size(), mesh.triangles.size());
+}
+
 TEST(ConnectivityRoundTrip, SingleTriangle) {
   Mesh m;
   m.vertex_count = 3;

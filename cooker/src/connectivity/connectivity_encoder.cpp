@@ -235,8 +235,17 @@ Result<std::vector<uint8_t>> encode_connectivity(std::span<const uint32_t> trian
 
   const ClosedMesh mesh = connectivity::build_closed_mesh(triangles, vertex_count);
   const uint32_t degenerates = uint32_t(mesh.degenerate.size() / 3);
-  if (uint64_t(mesh.triangle_count) + degenerates > limits.max_triangles ||
-      mesh.vertex_input.size() - mesh.holes > limits.max_vertices) {
+  // The vertices the decoder will give: the cut mesh's (cut copies included, hole dummies not),
+  // then every input vertex in no real triangle (isolated, or only in degenerate ones).
+  std::vector<uint8_t> in_real_triangle(vertex_count, 0);
+  uint64_t in_real_count = 0;
+  for (uint32_t input : mesh.vertex_input) {
+    if (input == connectivity::kHoleVertex || in_real_triangle[input]) continue;
+    in_real_triangle[input] = 1;
+    ++in_real_count;
+  }
+  const uint64_t decoded_vertices = (mesh.vertex_input.size() - mesh.holes) + (vertex_count - in_real_count);
+  if (uint64_t(mesh.triangle_count) + degenerates > limits.max_triangles || decoded_vertices > limits.max_vertices) {
     return make_error(ErrorCode::limit_exceeded, "connectivity encoder: closing holes / cutting exceeds the limits");
   }
 

@@ -207,7 +207,7 @@ inline uint32_t map_references(int64_t previous, std::span<const uint32_t> earli
 
 // Version 6: the frontier of a walk through the output vertices (see the top of this file), as a
 // doubly linked list in frontier order. Each use() costs the vertex's incident corners plus
-// sorting its newly reached neighbours, and a rank at most kMapMaxRank steps along the list,
+// sorting its newly reached neighbours (n log n in their number), and a rank at most kMapMaxRank steps along the list,
 // whatever the stream says. (The batches each use() reached, appended to one array and walked
 // back past the entries of vertices used or reached again since, decoded 10 to 20 % more slowly.)
 class FrontierWalk {
@@ -261,12 +261,22 @@ class FrontierWalk {
         node.stamp = v + 1;
         ++node.touches;
         if (node.state == kInFrontier) unlink(w);
-        // Insertion sort: the batch is a vertex's neighbours, a handful.
-        size_t at = batch_.size();
         batch_.push_back(w);
+      }
+    }
+    // `before` is a total order, so any sort gives the same batch. Insertion sort for the usual
+    // handful of neighbours; a vertex of huge valence (a hostile stream can declare one) must not
+    // cost the square of it.
+    auto by_order = [this](uint32_t a, uint32_t b) { return before(a, b); };
+    if (batch_.size() <= 32) {
+      for (size_t i = 1; i < batch_.size(); ++i) {
+        const uint32_t w = batch_[i];
+        size_t at = i;
         for (; at > 0 && before(w, batch_[at - 1]); --at) batch_[at] = batch_[at - 1];
         batch_[at] = w;
       }
+    } else {
+      std::sort(batch_.begin(), batch_.end(), by_order);
     }
     for (size_t i = batch_.size(); i-- > 0;) push_front(batch_[i]);
   }
