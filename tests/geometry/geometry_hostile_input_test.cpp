@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -223,6 +224,39 @@ TEST(GeometryHostileInput, UnknownHeaderFlagsAreCorrupt) {
     auto r = decode_geometry(bytes, e.connectivity);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
+  }
+}
+
+// Property: steps outside [FLT_MIN, 2^30] (denormal, huge, infinite, NaN) are refused: within it
+// every decoded value and position is finite, also through the smoothing (a denormal step had
+// made its weights infinite and the coefficients NaN; a 1e38 mean step, the mean infinite).
+TEST(GeometryHostileInput, StepsOutsideTheirRangeAreCorrupt) {
+  Encoded e = encode_small();
+  const uint32_t K = geometry::read_u32(&e.bytes[16]);
+  ASSERT_GT(K, 0u);
+  auto with_step = [&](size_t offset, float step) {
+    std::vector<uint8_t> bytes = e.bytes;
+    uint32_t bits;
+    std::memcpy(&bits, &step, 4);
+    geometry::write_u32(&bytes[offset], bits);
+    return bytes;
+  };
+  const size_t basis_step_0 = geometry::kFixedHeaderBytes;
+  for (size_t offset : {size_t(20), size_t(24), basis_step_0}) {
+    for (float bad : {1e-40f, 1e38f, 0x1p31f, std::numeric_limits<float>::infinity(), std::nanf(""), -1.0f, 0.0f}) {
+      auto r = decode_geometry(with_step(offset, bad), e.connectivity);
+      ASSERT_FALSE(r) << "step " << bad << " at " << offset;
+      EXPECT_EQ(r.error().code, ErrorCode::corrupt) << r.error().describe();
+    }
+    // The ends of the range decode, to finite values and positions.
+    for (float edge : {0x1p-126f, 0x1p30f}) {
+      auto r = decode_geometry(with_step(offset, edge), e.connectivity);
+      ASSERT_TRUE(r) << "step " << edge << " at " << offset << ": " << r.error().describe();
+      for (float c : r->coefficients) ASSERT_TRUE(std::isfinite(c));
+      std::vector<float> frame(size_t(r->vertex_count) * 3);
+      r->reconstruct_frame(0, frame);
+      for (float x : frame) ASSERT_TRUE(std::isfinite(x)) << "step " << edge << " at " << offset;
+    }
   }
 }
 

@@ -27,7 +27,7 @@ Error step_too_small(const char* what) {
                     std::string("geometry: ") + what + " step too small for the coder's value range");
 }
 
-bool usable_step(float step) { return std::isfinite(step) && step > 0.0f; }
+bool usable_step(float step) { return geometry::step_in_range(step); }  // what the decoder accepts
 
 // std::nearbyint without the library call (baseline x86-64 has no rounding instruction): adding
 // and subtracting 1.5 * 2^52 rounds in the current rounding mode, exactly like nearbyint, for

@@ -80,7 +80,9 @@ std::vector<float> neighbour_weights(const RowNeighbours& neighbours, std::span<
         const float d = shape[size_t(u) * 3 + a] - shape[size_t(v) * 3 + a];
         d2 += d * d;
       }
-      weights[i] = 1.0f / std::max(std::sqrt(d2), step);
+      // Not finite only from hostile values (overflowing shapes): such a neighbour weighs nothing.
+      const float w = 1.0f / std::max(std::sqrt(d2), step);
+      weights[i] = std::isfinite(w) ? w : 0.0f;
     }
   return weights;
 }
@@ -105,6 +107,9 @@ inline void weighted_difference(const RowNeighbours& neighbours, std::span<const
     const float inverse = 1.0f / total;
     for (uint32_t i = 0; i < columns; ++i) sum[i] = sum[i] * inverse - load(v, i);
   }
+  // A difference that overflowed (only hostile streams reach such values) moves nothing.
+  for (uint32_t i = 0; i < columns; ++i)
+    if (!std::isfinite(sum[i])) sum[i] = 0.0f;
 }
 
 // The strengths of columns [first, first + columns) as factors, by (column, class).

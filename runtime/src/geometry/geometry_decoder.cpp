@@ -28,7 +28,7 @@ float read_f32(const uint8_t* in) {
   return value;
 }
 
-bool valid_step(float step) { return std::isfinite(step) && step > 0.0f; }
+bool valid_step(float step) { return geometry::step_in_range(step); }
 
 // One coefficient stream: its columns (the contiguous block of coefficients k = first[s] ..
 // first[s + 1] - 1, StreamLayout) in its own arrays, so that streams decoded on different threads
@@ -41,6 +41,7 @@ struct CoefficientStream {
   std::vector<uint8_t> weights, shifts;
   std::vector<double> fit_terms;     // per column, RowFit::add_term_of_scale
   std::vector<geometry::ResidualModel> models;  // kPredictionContexts x columns
+  uint32_t period = 0;               // the segment's period as this stream declares it
   std::vector<int64_t> predictions;
   std::vector<uint32_t> sums;
   std::vector<uint8_t> sign_contexts;
@@ -283,6 +284,7 @@ struct SegmentDecoder {
         stream.decoder.mark_corrupt();
         period = 0;
       }
+      stream.period = period;  // the same in every stream (checked once all are decoded)
     }
     for (uint32_t j = s; j <= K && !stream.decoder.failed(); j += layout.streams) {
       // The stream's previous vector's magnitudes, unless it is the mean or there is none.
@@ -507,6 +509,9 @@ Result<DecodedSegment> decode_geometry(std::span<const uint8_t> bytes, const geo
     run_worker(0);
   }
 
+  for (uint32_t s = 1; s < S; ++s)
+    if (decoder.streams[s].period != decoder.streams[0].period)
+      return make_error(ErrorCode::corrupt, "geometry: stream " + std::to_string(s) + " declares another period");
   for (uint32_t s = 0; s < S; ++s) {
     const entropy::RangeDecoder& d = decoder.streams[s].decoder;
     if (decoder.streams[s].out_of_memory)

@@ -161,6 +161,13 @@ inline int64_t predict_in_time(const int32_t* values, size_t index, TemporalPred
 
 inline float dequantize(int32_t q, float step) { return float(q) * step; }
 
+// The steps a segment may have (coefficients, mean, each basis vector): normal floats up to 2^30.
+// Then every value is finite (at most 2^58), and so is every position, a mean plus at most 1024
+// products of two values (2^58 * 2^58 * 2^10 < FLT_MAX = 2^128); the encoder refuses others.
+inline constexpr float kMinStep = 0x1p-126f;  // FLT_MIN: 1 / step stays finite
+inline constexpr float kMaxStep = 0x1p30f;
+inline bool step_in_range(float step) { return step >= kMinStep && step <= kMaxStep; }  // false for NaN
+
 inline void write_u32(uint8_t* out, uint32_t v) {
   for (int i = 0; i < 4; ++i) out[i] = uint8_t(v >> (8 * i));
 }
