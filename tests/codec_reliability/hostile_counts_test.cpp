@@ -7,6 +7,8 @@
 #include "connectivity/connectivity_format.h"
 #include "geometry/geometry_decoder.h"
 
+#include "geometry/geometry_format.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -216,14 +218,19 @@ TEST(HostileCounts, GeometryStreamClaimingHugeCounts) {
   const GeometryLimits limits;
   for (auto [frames, bases] : {std::pair{limits.max_frames, 16u}, std::pair{limits.max_frames, limits.max_bases},
                                std::pair{0xFFFFFFFFu, 0xFFFFFFFFu}, std::pair{1u, 3u}}) {
-    std::vector<uint8_t> bytes(28 + 4 * size_t(std::min(bases, 1024u)) + 16, 0);
-    const uint8_t magic[8] = {'C', 'D', 'Y', 'G', 1, 0, 0, 0};
+    // A well-formed header of the current version with one stream (weights and shifts 0, fit
+    // scales 1, steps 0.01), all of it present up to the largest K written here, and 16 payload
+    // bytes: what refuses it is the counts against the bytes, not the version or a short header.
+    const uint32_t written = std::min(bases, 1024u);
+    std::vector<uint8_t> bytes(geometry::header_bytes(written, 1) + 16, 0);
+    const uint8_t magic[8] = {'C', 'D', 'Y', 'G', geometry::kVersion, 1, 0, 0};
     std::memcpy(bytes.data(), magic, 8);
     fuzz::store_u32(bytes.data() + 8, mesh.vertex_count);
     fuzz::store_u32(bytes.data() + 12, frames);
     fuzz::store_u32(bytes.data() + 16, bases);
     const float step = 0.01f;
-    for (size_t at = 20; at + 4 <= 28 + 4 * size_t(std::min(bases, 1024u)); at += 4) std::memcpy(bytes.data() + at, &step, 4);
+    for (size_t at = 20; at + 4 <= geometry::kFixedHeaderBytes + 4 * size_t(written); at += 4) std::memcpy(bytes.data() + at, &step, 4);
+    for (uint32_t k = 0; k < written; ++k) geometry::write_u16(&bytes[geometry::fit_scales_offset(written) + 2 * size_t(k)], 16);
     bool ok = true;
     const test::AllocationStats stats =
         test::measure_allocations([&] { ok = decode_geometry(bytes, *connectivity, limits).ok(); });

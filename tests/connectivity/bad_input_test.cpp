@@ -133,13 +133,14 @@ TEST(ConnectivityBadInput, IsolatedVertexCountIsBoundedByTheBytes) {
     EXPECT_EQ(header.error().code, ErrorCode::truncated);
     EXPECT_FALSE(decode_connectivity(forged).ok());
   }
-  // One vertex more than coded: the header may pass, the missing bit is found.
+  // One vertex more than coded: the header passes (a byte holds more than one bit), the missing
+  // bit is found when the isolated vertices are read.
   std::vector<uint8_t> one_more = bytes;
   one_more[4] = 6;
+  ASSERT_TRUE(read_connectivity_header(one_more).ok());
   auto more = decode_connectivity(one_more);
-  if (more.ok()) {
-    EXPECT_EQ(more->input_vertex_count, 6u);
-  }
+  ASSERT_FALSE(more.ok()) << "6 isolated vertices decoded from 5 bits";
+  EXPECT_NE(more.error().message.find("isolated vertices"), std::string::npos) << more.error().message;
 }
 
 // read_connectivity_header gives the encoder's counts without decoding, and refuses what

@@ -24,13 +24,24 @@ using namespace coddyac::player::test;
 
 namespace {
 
+// Correct renders differ from the goldens in 0 to 0.04 % of their pixels (point mode, whose
+// single pixels move with the last bits of a position: 0.32 %); half the bases, or the frame
+// before or after, in 0.7 to 1.3 %: the bound sits between them.
 constexpr int kChannelThreshold = 24;
-constexpr double kMaxDifferingFraction = 0.01;
+constexpr double kMaxDifferingFraction = 0.005;
 
-// Every render of these tests uses lavapipe, whose output the goldens hold.
-const bool kIcdSet = [] {
-  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 1);
-  return true;
+// Every render of these tests uses lavapipe, whose output the goldens hold; without it the golden
+// comparisons are skipped (another device renders other pixels).
+const std::string kLavapipe = [] {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator("/usr/share/vulkan/icd.d", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("lvp_icd.", 0) == 0 && entry.path().extension() == ".json") {
+      setenv("VK_ICD_FILENAMES", entry.path().c_str(), 1);
+      return entry.path().string();
+    }
+  }
+  return std::string();
 }();
 
 fs::path fresh_dir() {
@@ -76,6 +87,7 @@ void expect_golden(const fs::path& actual_path, const std::string& golden_name) 
     std::printf("updated golden %s\n", golden.c_str());
     return;
   }
+  if (kLavapipe.empty()) GTEST_SKIP() << "lavapipe is not installed: the goldens hold its renders";
   ASSERT_TRUE(fs::exists(golden)) << golden << " is missing; regenerate with CODDYAC_UPDATE_GOLDENS=1";
   coddyac::Result<RgbaImage> expected = read_png(golden.string());
   coddyac::Result<RgbaImage> actual = read_png(actual_path.string());

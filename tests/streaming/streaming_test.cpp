@@ -142,7 +142,9 @@ TEST(Streamer, ShutdownWithDecodeInFlightJoins) {
     source->wait_until_blocked(1);
     // Release the decode from another thread while the destructor is already waiting.
     std::thread releaser([&] {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      // Long enough for the destructor to have set `stop` on a loaded machine (were it later, the
+      // thread would go on to the next segment and the count below be 2 or 3).
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
       source->ungate_all();
     });
     streamer.reset();  // joins: returns only after the in-flight decode ended

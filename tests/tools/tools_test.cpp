@@ -254,7 +254,8 @@ TEST_F(ToolsTest, MultiSegmentExplicitBases) {
 // validation layer on) gives the CPU reference frames within 1e-5 of the model's size, for a
 // multi-segment asset; fp16 storage stays within its coarser bound.
 TEST_F(ToolsTest, GpuDecodeMatchesCpuDecode) {
-  setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);
+  const char* lavapipe = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+  if (fs::exists(lavapipe)) setenv("VK_ICD_FILENAMES", lavapipe, 0);  // else whatever device there is
   fs::path sample = make_sample(40);
   fs::path cmp = dir_ / "gpu.cmp";
   ToolRun cooked = run(CODDYAC_COOK_TOOL, {sample.string(), "-o", cmp.string(), "--segment-frames", "16", "--quiet"});
@@ -438,6 +439,38 @@ TEST_F(ToolsTest, ObjTextureCoordinatesReachTheAsset) {
   EXPECT_TRUE(seamed->texcoords.empty());
   EXPECT_TRUE(std::any_of(seamed->warnings.begin(), seamed->warnings.end(),
                           [](const std::string& w) { return w.find("several texture coordinates") != std::string::npos; }));
+}
+
+// Property: frames are read in natural numeric order of their names (2.obj before 10.obj), not in
+// byte order; the frame data itself says which file it came from.
+TEST_F(ToolsTest, FramesAreReadInNaturalOrder) {
+  const fs::path folder = dir_ / "numbered";
+  fs::create_directories(folder);
+  const int numbers[] = {10, 2, 1, 100, 9};
+  for (int n : numbers) std::ofstream(folder / (std::to_string(n) + ".obj")) << "v " << n << " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  auto imported = coddyac::cooker::import_obj_sequence(folder.string());
+  ASSERT_TRUE(imported.ok()) << imported.error().describe();
+  ASSERT_EQ(imported->clips.at(0).frame_count, 5u);
+  const float expected[] = {1, 2, 9, 10, 100};
+  for (uint32_t f = 0; f < 5; ++f) EXPECT_EQ(imported->frame_positions(f)[0], expected[f]) << "frame " << f;
+}
+
+// Property: decode --obj replaces a folder of .obj frames, but never one that holds anything else.
+TEST_F(ToolsTest, DecodeObjNeverReplacesAFolderWithOtherFiles) {
+  fs::path sample = make_sample(4);
+  const fs::path cmp = dir_ / "s.cmp";
+  ASSERT_EQ(run(CODDYAC_COOK_TOOL, {sample.string(), "-o", cmp.string(), "--quiet"}).status, 0);
+  const fs::path mine = dir_ / "mine";
+  fs::create_directories(mine);
+  std::ofstream(mine / "notes.txt") << "keep me";
+  ToolRun r = run(CODDYAC_DECODE_TOOL, {cmp.string(), "--obj", mine.string()});
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("holds files other than .obj"), std::string::npos) << r.output;
+  EXPECT_EQ(read_text(mine / "notes.txt"), "keep me");
+  // A folder of frames from an earlier decode is replaced.
+  const fs::path frames = dir_ / "frames";
+  ASSERT_EQ(run(CODDYAC_DECODE_TOOL, {cmp.string(), "--obj", frames.string()}).status, 0);
+  ASSERT_EQ(run(CODDYAC_DECODE_TOOL, {cmp.string(), "--obj", frames.string()}).status, 0);
 }
 
 // Property: outputs that would overwrite the input or each other are refused as usage errors
