@@ -240,6 +240,62 @@ TEST(AssetRoundTrip, MappedFileMatchesMemory) {
 
 // Property: the prediction plan decode_topology builds once gives the same segments as one built
 // per call (a topology without it); a plan that does not follow the connectivity is refused.
+// Property: the accessors describe the file (its version, every chunk with its checksum, the
+// limits it was opened with), and each limit is enforced: a segment over max_frames_per_segment,
+// max_bases or max_decoded_segment_bytes is refused when decoded, and a mesh over max_vertices or
+// max_triangles when opened; at the fixture's own sizes everything decodes.
+TEST(AssetRoundTrip, AccessorsAndEveryLimit) {
+  Fixture fx = make_fixture();
+  auto bytes = cooker::build_asset(fx.contents);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().describe();
+  auto asset = Asset::open_memory(*bytes);
+  ASSERT_TRUE(asset.ok());
+  EXPECT_EQ(asset->format_version(), format::kVersion);
+  ASSERT_FALSE(asset->chunks().empty());
+  for (const ChunkInfo& chunk : asset->chunks()) {
+    ASSERT_LE(chunk.offset + chunk.size, bytes->size()) << chunk.type;
+    EXPECT_EQ(chunk.offset % format::kChunkAlignment, 0u) << chunk.type;
+    EXPECT_EQ(format::crc32c(std::span(*bytes).subspan(chunk.offset, chunk.size)), chunk.checksum) << chunk.type;
+  }
+  uint32_t largest_frames = 0, largest_bases = 0;
+  for (const SegmentInfo& s : asset->segments()) {
+    largest_frames = std::max(largest_frames, s.frame_count);
+    largest_bases = std::max(largest_bases, s.basis_count);
+  }
+  auto decode_all = [&](const AssetLimits& limits) -> Result<void> {
+    auto opened = Asset::open_memory(*bytes, limits);
+    if (!opened) return opened.error();
+    EXPECT_EQ(opened->limits().max_frames_per_segment, limits.max_frames_per_segment);
+    auto topology = opened->decode_topology();
+    if (!topology) return topology.error();
+    for (uint32_t s = 0; s < opened->segments().size(); ++s) {
+      auto segment = opened->decode_segment(s, *topology);
+      if (!segment) return segment.error();
+    }
+    return {};
+  };
+  AssetLimits exact;  // max_triangles left alone: the connectivity's count includes its hole fans
+  exact.max_vertices = asset->source_vertex_count();
+  exact.max_frames_per_segment = largest_frames;
+  exact.max_bases = largest_bases;
+  ASSERT_TRUE(decode_all(exact).ok()) << decode_all(exact).error().describe();
+  AssetLimits limits = exact;
+  limits.max_frames_per_segment = largest_frames - 1;
+  EXPECT_EQ(decode_all(limits).error().code, ErrorCode::limit_exceeded);
+  limits = exact;
+  limits.max_bases = largest_bases - 1;
+  EXPECT_EQ(decode_all(limits).error().code, ErrorCode::limit_exceeded);
+  limits = exact;
+  limits.max_decoded_segment_bytes = 1000;
+  EXPECT_EQ(decode_all(limits).error().code, ErrorCode::limit_exceeded);
+  limits = exact;
+  limits.max_vertices = asset->source_vertex_count() - 1;
+  EXPECT_EQ(decode_all(limits).error().code, ErrorCode::limit_exceeded);
+  limits = exact;
+  limits.max_triangles = asset->triangle_count() - 1;
+  EXPECT_EQ(decode_all(limits).error().code, ErrorCode::limit_exceeded);
+}
+
 TEST(AssetRoundTrip, SharedPredictionPlanDecodesTheSameSegments) {
   Fixture fx = make_fixture();
   auto bytes = cooker::build_asset(fx.contents);

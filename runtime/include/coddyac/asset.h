@@ -102,7 +102,8 @@ struct ChunkInfo {
 // Limits enforced while opening and decoding (a file that exceeds one is refused, not truncated).
 struct AssetLimits {
   uint32_t max_vertices = 1u << 24;
-  uint32_t max_triangles = 1u << 25;
+  uint32_t max_triangles = 1u << 25;  // also bounds the connectivity stream's count, which includes
+                                      // the triangles that close its holes (dropped when decoded)
   uint32_t max_frames_per_segment = 1u << 16;
   uint32_t max_bases = 1024;
   uint64_t max_decoded_segment_bytes = 1ull << 31;
