@@ -248,8 +248,8 @@ Result<SourceAnimation> import_obj_sequence(const std::string& directory, const 
       const std::string display = display_name(f);
       const uint32_t vertex_count = uint32_t(frame->positions.size() / 3);
       if (f == 0) {
-        if (frame->positions.size() / 3 > options.max_vertices || frame->triangles.size() / 3 > options.max_triangles) {
-          return make_error(ErrorCode::limit_exceeded, display + ": " + std::to_string(frame->positions.size() / 3) +
+        if (vertex_count > options.max_vertices || frame->triangles.size() / 3 > options.max_triangles) {
+          return make_error(ErrorCode::limit_exceeded, display + ": " + std::to_string(vertex_count) +
                                                            " vertices and " + std::to_string(frame->triangles.size() / 3) +
                                                            " triangles, more than " + std::to_string(options.max_vertices) +
                                                            " and " + std::to_string(options.max_triangles));

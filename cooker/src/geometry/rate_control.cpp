@@ -156,24 +156,25 @@ class Search {
       const std::optional<double> e = error_at(log_step);
       return e && *e <= goal;
     };
+    // With `holds` true at `yes` and false at `no`, moves both towards where it changes.
+    auto bisect = [](double& yes, double& no, auto&& holds) {
+      for (int i = 0; i < kBisectionSteps; ++i) {
+        const double mid = 0.5 * (yes + no);
+        (holds(mid) ? yes : no) = mid;
+      }
+    };
     if (!error_at(lo)) {
       // A mesh far from the origin for its size: at the finest steps its mean (or coefficients)
       // leave the coder's range. They stay in it from some step on: search from there.
       if (!error_at(hi)) return std::nullopt;
-      double out = lo;
-      for (int i = 0; i < kBisectionSteps; ++i) {
-        const double mid = 0.5 * (out + hi);
-        (error_at(mid) ? hi : out) = mid;
-      }
+      double out_of_range = lo;
+      bisect(hi, out_of_range, [&](double x) { return error_at(x).has_value(); });
       lo = hi;
       hi = max_log;
     }
     if (!fits(lo)) return std::nullopt;
     if (fits(hi)) return std::exp(hi);
-    for (int i = 0; i < kBisectionSteps; ++i) {
-      double mid = 0.5 * (lo + hi);
-      (fits(mid) ? lo : hi) = mid;
-    }
+    bisect(lo, hi, fits);
     return std::exp(lo);
   }
 

@@ -213,10 +213,10 @@ Result<std::unique_ptr<GpuAsset>> GpuAsset::create(const DeviceContext& context,
   vkGetPhysicalDeviceProperties(context.physical_device, &properties);
   impl->storage_alignment = std::max<VkDeviceSize>(4, properties.limits.minStorageBufferOffsetAlignment);
   impl->max_storage_range = properties.limits.maxStorageBufferRange;
-  impl->max_group_count_x = properties.limits.maxComputeWorkGroupCount[0];
+  impl->max_group_count_x = std::max(1u, properties.limits.maxComputeWorkGroupCount[0]);  // >= 65535 by the spec
   // Rows of max_group_count_x groups (gpu_instance.cpp dispatch_items): the rows must fit too.
-  const uint64_t groups = (uint64_t(std::max(v_count, r_count)) + options.workgroup_size - 1) / std::max(1u, options.workgroup_size);
-  if ((groups + impl->max_group_count_x - 1) / std::max(1u, impl->max_group_count_x) > properties.limits.maxComputeWorkGroupCount[1])
+  const uint64_t groups = (uint64_t(std::max(v_count, r_count)) + options.workgroup_size - 1) / options.workgroup_size;
+  if ((groups + impl->max_group_count_x - 1) / impl->max_group_count_x > properties.limits.maxComputeWorkGroupCount[1])
     return make_error(ErrorCode::limit_exceeded, "GPU asset: more vertices than the device's work group counts reach");
   if (options.workgroup_size > properties.limits.maxComputeWorkGroupSize[0] ||
       options.workgroup_size > properties.limits.maxComputeWorkGroupInvocations)

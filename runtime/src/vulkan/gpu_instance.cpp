@@ -16,7 +16,7 @@ namespace {
 void dispatch_items(VkCommandBuffer cmd, uint32_t items, uint32_t workgroup_size, uint32_t max_x) {
   const uint32_t groups = uint32_t((uint64_t(items) + workgroup_size - 1) / workgroup_size);
   if (groups == 0) return;
-  const uint32_t x = std::min(groups, std::max(1u, max_x));
+  const uint32_t x = std::min(groups, max_x);
   vkCmdDispatch(cmd, x, (groups + x - 1) / x, 1);
 }
 
